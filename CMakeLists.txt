@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.22)
+project(geodesic_workbench LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Ipopt and SUNDIALS are the collocation and CVODE back ends; they are located here so that a
+# missing install fails at configure time rather than in a later build.
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_path(SUNDIALS_CVODE_INCLUDE_DIR cvode/cvode.h REQUIRED)
+
+set(GEO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# The code version recorded in every result file; regenerated on each build.
+add_custom_target(geo_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.cc
+          -P ${CMAKE_SOURCE_DIR}/core/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cc)
+
+add_library(geo_core STATIC
+  core/params.cc
+  core/status.cc
+  robots/paper_mobile_3r.cc
+  robots/registry.cc
+  metrics/christoffel.cc
+  metrics/arc_length.cc
+  metrics/registry.cc
+  solvers/geodesic_ode.cc
+  solvers/rk4.cc
+  solvers/shooting.cc
+  solvers/registry.cc
+  experiments/experiment.cc
+  experiments/measures.cc
+  experiments/machine.cc
+  ${CMAKE_BINARY_DIR}/generated/version.cc)
+add_dependencies(geo_core geo_version)
+target_include_directories(geo_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(geo_core PRIVATE ${GEO_WARNINGS})
+
+add_executable(geodesic experiments/main.cc)
+target_link_libraries(geodesic PRIVATE geo_core CLI11::CLI11)
+target_compile_options(geodesic PRIVATE ${GEO_WARNINGS})
+
+add_executable(geo_bench bench/bench_geodesic.cc)
+target_link_libraries(geo_bench PRIVATE geo_core benchmark::benchmark)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,171 @@
+#include "core/params.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace geo {
+
+namespace {
+
+std::string type_name(const nlohmann::json& value) { return value.type_name(); }
+
+}  // namespace
+
+std::string join_alternatives(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += (i + 1 == names.size()) ? " or " : ", ";
+    out += "\"" + names[i] + "\"";
+  }
+  return out;
+}
+
+Params::Params(const nlohmann::json& node, std::string path, nlohmann::json* filled)
+    : node_(node), path_(std::move(path)), filled_(filled) {
+  if (!node_.is_object()) {
+    throw ConfigError(path_, "expected an object, got " + type_name(node_));
+  }
+  if (filled_ != nullptr && !filled_->is_object()) *filled_ = nlohmann::json::object();
+}
+
+std::string Params::field(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+bool Params::has(const std::string& key) const { return node_.contains(key); }
+
+const nlohmann::json& Params::require(const std::string& key) {
+  used_.insert(key);
+  if (!node_.contains(key)) throw ConfigError(field(key), "required field is missing");
+  return node_.at(key);
+}
+
+void Params::record(const std::string& key, const nlohmann::json& value) {
+  if (filled_ != nullptr) (*filled_)[key] = value;
+}
+
+double Params::number(const std::string& key) {
+  const nlohmann::json& value = require(key);
+  if (!value.is_number())
+    throw ConfigError(field(key), "expected a number, got " + type_name(value));
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw ConfigError(field(key), "expected a finite number");
+  record(key, x);
+  return x;
+}
+
+double Params::number(const std::string& key, double fallback) {
+  if (!has(key)) {
+    used_.insert(key);
+    record(key, fallback);
+    return fallback;
+  }
+  return number(key);
+}
+
+double Params::positive(const std::string& key, double fallback) {
+  const double x = number(key, fallback);
+  if (!(x > 0.0)) {
+    std::ostringstream msg;
+    msg << "expected a positive number, got " << x;
+    throw ConfigError(field(key), msg.str());
+  }
+  return x;
+}
+
+int Params::integer(const std::string& key, int fallback, int min, int max) {
+  used_.insert(key);
+  int n = fallback;
+  if (has(key)) {
+    const nlohmann::json& value = node_.at(key);
+    if (!value.is_number_integer()) {
+      throw ConfigError(field(key), "expected an integer, got " +
+                                        (value.is_number() ? value.dump() : type_name(value)));
+    }
+    const long long raw = value.get<long long>();
+    if (raw < min || raw > max) {
+      std::ostringstream msg;
+      msg << "expected an integer in [" << min << ", " << max << "], got " << raw;
+      throw ConfigError(field(key), msg.str());
+    }
+    n = static_cast<int>(raw);
+  }
+  record(key, n);
+  return n;
+}
+
+std::string Params::string(const std::string& key) {
+  const nlohmann::json& value = require(key);
+  if (!value.is_string())
+    throw ConfigError(field(key), "expected a string, got " + type_name(value));
+  record(key, value);
+  return value.get<std::string>();
+}
+
+std::string Params::string(const std::string& key, const std::string& fallback) {
+  if (!has(key)) {
+    used_.insert(key);
+    record(key, fallback);
+    return fallback;
+  }
+  return string(key);
+}
+
+std::string Params::choice(const std::string& key, std::initializer_list<const char*> choices,
+                           const std::string& fallback) {
+  const std::string value = string(key, fallback);
+  std::vector<std::string> names;
+  for (const char* c : choices) {
+    if (value == c) return value;
+    names.emplace_back(c);
+  }
+  throw ConfigError(field(key),
+                    "unknown value \"" + value + "\"; expected " + join_alternatives(names));
+}
+
+Eigen::VectorXd Params::vector(const std::string& key, int expected_size) {
+  const nlohmann::json& value = require(key);
+  if (!value.is_array()) {
+    throw ConfigError(field(key), "expected an array of numbers, got " + type_name(value));
+  }
+  const int n = static_cast<int>(value.size());
+  if (expected_size >= 0 && n != expected_size) {
+    std::ostringstream msg;
+    msg << "expected " << expected_size << " values, got " << n;
+    throw ConfigError(field(key), msg.str());
+  }
+  if (n == 0) throw ConfigError(field(key), "expected a non-empty array");
+  Eigen::VectorXd x(n);
+  for (int i = 0; i < n; ++i) {
+    const nlohmann::json& item = value.at(static_cast<size_t>(i));
+    const std::string item_path = field(key) + "[" + std::to_string(i) + "]";
+    if (!item.is_number())
+      throw ConfigError(item_path, "expected a number, got " + type_name(item));
+    x[i] = item.get<double>();
+    if (!std::isfinite(x[i])) throw ConfigError(item_path, "expected a finite number");
+  }
+  record(key, value);
+  return x;
+}
+
+Params Params::object(const std::string& key) {
+  const nlohmann::json& value = require(key);
+  nlohmann::json* child = nullptr;
+  if (filled_ != nullptr) child = &((*filled_)[key] = nlohmann::json::object());
+  return Params(value, field(key), child);
+}
+
+const nlohmann::json& Params::raw(const std::string& key) { return require(key); }
+
+void Params::finish() const {
+  std::vector<std::string> accepted(used_.begin(), used_.end());
+  for (const auto& item : node_.items()) {
+    if (used_.count(item.key()) == 0) {
+      throw ConfigError(field(item.key()),
+                        "unknown field; accepted here: " + join_alternatives(accepted));
+    }
+  }
+}
+
+}  // namespace geo

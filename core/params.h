@@ -1,0 +1,73 @@
+#pragma once
+
+#include <initializer_list>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace geo {
+
+/// Invalid configuration: `path` names the offending field (`runs[0].integrator.steps`) and the
+/// message says what is wrong and what was expected. what() is "path: message".
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::string& path, const std::string& message)
+      : std::runtime_error(path.empty() ? message : path + ": " + message), path_(path) {}
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Strict reader of one JSON object of a config. Every getter validates type and range and
+/// throws ConfigError naming the field; every value read, defaults included, is copied into
+/// `filled`, so a result can record the configuration exactly as it was used. finish() rejects
+/// keys nobody asked for: a typo must not silently change an experiment.
+class Params {
+ public:
+  /// `node` must outlive this reader. `filled` may be null when nothing is recorded.
+  Params(const nlohmann::json& node, std::string path, nlohmann::json* filled);
+
+  const std::string& path() const { return path_; }
+  std::string field(const std::string& key) const;
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key);
+  double number(const std::string& key, double fallback);
+  /// A finite number > 0.
+  double positive(const std::string& key, double fallback);
+  /// An integer in [min, max].
+  int integer(const std::string& key, int fallback, int min, int max);
+  std::string string(const std::string& key);
+  std::string string(const std::string& key, const std::string& fallback);
+  /// A string from `choices`; the error lists them.
+  std::string choice(const std::string& key, std::initializer_list<const char*> choices,
+                     const std::string& fallback);
+  /// A vector of finite numbers; expected_size < 0 accepts any length >= 1.
+  Eigen::VectorXd vector(const std::string& key, int expected_size);
+  /// The nested object at `key` (required).
+  Params object(const std::string& key);
+  /// The raw JSON at `key` (required), marked as used; for arrays the caller walks itself.
+  const nlohmann::json& raw(const std::string& key);
+
+  /// Throws on any key that no getter asked for, listing the accepted ones.
+  void finish() const;
+
+ private:
+  const nlohmann::json& require(const std::string& key);
+  void record(const std::string& key, const nlohmann::json& value);
+
+  const nlohmann::json& node_;
+  std::string path_;
+  nlohmann::json* filled_;
+  std::set<std::string> used_;
+};
+
+/// "a, b or c", for messages that list valid names.
+std::string join_alternatives(const std::vector<std::string>& names);
+
+}  // namespace geo

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+namespace geo {
+
+/// How a run ended. Every value has a JSON name (ToString / FromString).
+enum class SolveStatus {
+  kNotRun,             ///< "not_run": the solver has not been called
+  kConverged,          ///< "converged": the boundary error is within tolerance
+  kMaxIterations,      ///< "max_iterations": the iteration cap was reached first
+  kIntegrationFailed,  ///< "integration_failed": a step failed or produced non-finite values
+  kSingularMetric,     ///< "singular_metric": G became singular along the trajectory
+  kSingularJacobian,   ///< "singular_jacobian": the Newton matrix lost rank
+  kStalled,            ///< "stalled": the line search found no step that lowers the residual
+};
+
+std::string_view ToString(SolveStatus status);
+std::optional<SolveStatus> SolveStatusFromString(std::string_view name);
+
+}  // namespace geo

@@ -1,0 +1,16 @@
+# Writes the `git describe` of the source tree into OUT, touching it only when it changes.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE version
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR version STREQUAL "")
+  set(version "unknown")
+endif()
+set(text "#include \"core/version.h\"\nnamespace geo {\nconst char* code_version() { return \"${version}\"; }\n}  // namespace geo\n")
+if(EXISTS ${OUT})
+  file(READ ${OUT} old)
+else()
+  set(old "")
+endif()
+if(NOT old STREQUAL text)
+  file(WRITE ${OUT} "${text}")
+endif()

@@ -1,0 +1,137 @@
+// The `geodesic` command line: run experiment configs, list the registered parts.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "experiments/experiment.h"
+#include "metrics/metric.h"
+#include "robots/robot_model.h"
+#include "solvers/bvp_solver.h"
+#include "solvers/integrator.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;       // I/O trouble writing the result
+constexpr int kExitInvalid = 2;       // invalid input: nothing is written
+constexpr int kExitNotConverged = 3;  // the result is written; some run did not converge
+
+int invalid(const std::string& message) {
+  std::cerr << "error: " << message << "\n";
+  return kExitInvalid;
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so a reader never sees a
+/// half-written result.
+bool write_atomically(const std::filesystem::path& path, const std::string& text,
+                      std::string* error) {
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      *error = "cannot write " + tmp.string();
+      std::filesystem::remove(tmp, ec);
+      return false;
+    }
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    *error = "cannot move the result to " + path.string() + ": " + ec.message();
+    std::filesystem::remove(tmp, ec);
+    return false;
+  }
+  return true;
+}
+
+int run_command(const std::string& config_path, std::string out_path, bool quiet) {
+  std::ifstream in(config_path);
+  if (!in) return invalid(config_path + ": cannot open the config file");
+  nlohmann::json config;
+  try {
+    config = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    return invalid(config_path + ": malformed JSON: " + e.what());
+  }
+  geo::Experiment experiment;
+  try {
+    experiment = geo::load_experiment(config);
+  } catch (const geo::ConfigError& e) {
+    return invalid(e.what());
+  }
+  if (out_path.empty()) out_path = "results/" + experiment.name + ".json";
+
+  const size_t total = experiment.runs.size();
+  auto progress = [&](size_t i, const geo::RunOutcome& o) {
+    if (quiet) return;
+    std::ostringstream line;
+    line << "[" << i + 1 << "/" << total << "] " << o.label << ": " << geo::ToString(o.bvp.status)
+         << " in " << o.bvp.solve_time_s * 1e3 << " ms, " << o.bvp.iterations << " iterations, "
+         << o.bvp.rhs_evaluations << " rhs evaluations; " << o.bvp.message;
+    std::cerr << line.str() << "\n";
+  };
+  if (!quiet) std::cerr << "experiment " << experiment.name << ": " << total << " run(s)\n";
+  bool all_converged = false;
+  const nlohmann::json result = geo::run_experiment(experiment, progress, &all_converged);
+  std::string error;
+  if (!write_atomically(out_path, result.dump(1) + "\n", &error)) {
+    std::cerr << "error: " << error << "\n";
+    return kExitFailure;
+  }
+  if (!quiet) std::cerr << "wrote " << out_path << "\n";
+  return all_converged ? kExitOk : kExitNotConverged;
+}
+
+template <class RegistryT>
+void list_registry(const RegistryT& registry, const char* heading) {
+  std::cout << heading << ":\n";
+  for (const auto& entry : registry.entries()) {
+    std::cout << "  " << entry.name;
+    for (size_t pad = entry.name.size(); pad < 18; ++pad) std::cout << ' ';
+    std::cout << entry.description << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"geodesic: geodesic trajectory planning workbench"};
+  app.require_subcommand(1);
+
+  std::string config_path, out_path;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "run an experiment config and write its result JSON");
+  run->add_option("config", config_path, "experiment config (JSON)")->required();
+  run->add_option("--out,-o", out_path, "result file (default results/<name>.json)");
+  run->add_flag("--quiet,-q", quiet, "no progress lines on stderr");
+
+  CLI::App* list =
+      app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return invalid(e.what());
+  }
+  if (run->parsed()) return run_command(config_path, out_path, quiet);
+  if (list->parsed()) {
+    list_registry(geo::robot_registry(), "robot models");
+    list_registry(geo::metric_registry(), "metrics");
+    list_registry(geo::integrator_registry(), "integrators");
+    list_registry(geo::bvp_registry(), "BVP strategies");
+    return kExitOk;
+  }
+  return kExitFailure;
+}

@@ -1,0 +1,64 @@
+#include "metrics/christoffel.h"
+
+#include <Eigen/Cholesky>
+
+namespace geo {
+
+namespace {
+
+/// Cholesky of G with a singularity test on its reciprocal condition number.
+bool factor(const Metric& metric, const Mat& G, Eigen::LLT<Mat>& llt) {
+  llt.compute(G);
+  return llt.info() == Eigen::Success && llt.rcond() >= metric.singular_rcond();
+}
+
+}  // namespace
+
+void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma) {
+  for (int m = 0; m < n; ++m) {
+    gamma[m].resize(n, n);
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < n; ++j) {
+        gamma[m](k, j) = 0.5 * (dG[j](k, m) + dG[k](j, m) - dG[m](k, j));
+      }
+    }
+  }
+}
+
+bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma) {
+  const int n = metric.dimension();
+  Mat G(n, n);
+  MatArray dG;
+  metric.tensor_derivatives(q, G, dG);
+  Eigen::LLT<Mat> llt(n);
+  if (!factor(metric, G, llt)) return false;
+  MatArray first;
+  christoffel_first_kind(n, dG, first);
+  for (int i = 0; i < n; ++i) gamma[i].resize(n, n);
+  Vec column(n);
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < n; ++j) {
+      for (int m = 0; m < n; ++m) column[m] = first[m](k, j);
+      column = llt.solve(column);
+      for (int i = 0; i < n; ++i) gamma[i](k, j) = column[i];
+    }
+  }
+  return true;
+}
+
+bool christoffel_acceleration(const Metric& metric, VecIn q, VecIn v, VecOut a) {
+  const int n = metric.dimension();
+  Mat G(n, n);
+  MatArray dG;
+  metric.tensor_derivatives(q, G, dG);
+  Eigen::LLT<Mat> llt(n);
+  if (!factor(metric, G, llt)) return false;
+  Mat G_dot = Mat::Zero(n, n);
+  for (int k = 0; k < n; ++k) G_dot += v[k] * dG[k];
+  Vec c = G_dot * v;
+  for (int m = 0; m < n; ++m) c[m] -= 0.5 * v.dot(dG[m] * v);
+  a = -llt.solve(c);
+  return true;
+}
+
+}  // namespace geo

@@ -1,0 +1,21 @@
+#pragma once
+
+#include "metrics/metric.h"
+
+namespace geo {
+
+/// The generic route from any metric's exact ∂G/∂q to its connection.
+
+/// Christoffel symbols of the first kind, gamma[m](k, j) = Γ_m,kj
+/// = ½ (∂_j g_km + ∂_k g_jm − ∂_m g_kj); each gamma[m] is symmetric.
+void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma);
+
+/// Christoffel symbols of the second kind, gamma[i](k, j) = Γⁱ_kj = gⁱᵐ Γ_m,kj.
+/// False where G is singular (reciprocal condition number below `singular_rcond`).
+bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma);
+
+/// qdd = −Γⁱ_kj v^k v^j from tensor_derivatives(), contracting first and solving once:
+/// G qdd = −c with c_m = (Σ_k v_k ∂_k G) v − ½ vᵀ ∂_m G v. False where G is singular.
+bool christoffel_acceleration(const Metric& metric, VecIn q, VecIn v, VecOut a);
+
+}  // namespace geo

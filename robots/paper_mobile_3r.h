@@ -1,0 +1,56 @@
+#pragma once
+
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "robots/robot_model.h"
+
+namespace geo {
+
+/// The paper's mobile 3R manipulator (eq 7-10, 17): a platform at pose (x, y, z, φ) (eq 8)
+/// carrying an arm whose base sits at (−d, 0, h) in the platform frame (eq 9), with a waist
+/// joint θ1 about the vertical axis and two pitch joints θ2, θ3 of link lengths l2, l3.
+/// In the platform frame (eq 17):
+///   p = (c1 (l2 c2 + l3 c23) − d,  s1 (l2 c2 + l3 c23),  l2 s2 + l3 s23 + h),
+/// and in the world p_world = (x, y, z) + Rz(φ) p. The platform is fixed: q = (θ1, θ2, θ3).
+struct PaperMobile3rParams {
+  double d = 1.0, h = 1.0;                      // arm base offset in the platform frame, eq (9)
+  double l2 = 1.0, l3 = 1.0;                    // link lengths (the paper's a2, a3)
+  double x = 0.0, y = 0.0, z = 0.0, phi = 0.0;  // platform pose, eq (8)
+};
+
+class PaperMobile3r final : public RobotModel, public TaskMap {
+ public:
+  explicit PaperMobile3r(const PaperMobile3rParams& params);
+  /// Reads d, h, l2, l3 (positive), x, y, z, phi from a config's `robot` object.
+  static std::unique_ptr<RobotModel> from_params(Params& params);
+
+  const PaperMobile3rParams& params() const { return params_; }
+  /// The shoulder (joint 2 axis) in world coordinates, the centre of the reachable shell.
+  Eigen::Vector3d shoulder() const;
+
+  // RobotModel
+  std::string_view name() const override { return "paper_mobile_3r"; }
+  int dof() const override { return 3; }
+  const TaskMap& task_map() const override { return *this; }
+  std::map<std::string, std::vector<std::string>> ik_branches() const override;
+  /// Closed-form IK; "up" is θ3 > 0, "down" θ3 < 0; θ1 faces the target (l2 c2 + l3 c23 > 0).
+  IkResult inverse_kinematics(VecIn position,
+                              const std::map<std::string, std::string>& branch) const override;
+
+  // TaskMap: the end-effector position.
+  int task_dim() const override { return 3; }
+  void evaluate(VecIn q, TaskJet& jet) const override;
+  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
+
+ private:
+  struct Trig;
+  /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), world frame.
+  Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
+
+  PaperMobile3rParams params_;
+  Eigen::Matrix3d world_R_platform_;
+};
+
+}  // namespace geo

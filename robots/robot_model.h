@@ -1,0 +1,61 @@
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "core/registry.h"
+#include "core/types.h"
+
+namespace geo {
+
+/// Derivatives of a task map f: Rⁿ → Rᵐ (end-effector position, platform position) at q.
+struct TaskJet {
+  TaskVec p;        ///< f(q)
+  TaskMat J;        ///< ∂f/∂q, m × n
+  TaskMatArray dJ;  ///< dJ[k] = ∂J/∂q_k; column j of dJ[k] is ∂²f/∂q_k∂q_j = column k of dJ[j]
+};
+
+/// A smooth map from joint coordinates to a task space. Pullback metrics (G = JᵀJ) are built
+/// from it, and the measures use it for straightness. Implementations give exact derivatives.
+class TaskMap {
+ public:
+  virtual ~TaskMap() = default;
+  virtual int dof() const = 0;
+  virtual int task_dim() const = 0;
+  /// f, J and ∂J/∂q at q.
+  virtual void evaluate(VecIn q, TaskJet& jet) const = 0;
+  /// Third derivative contracted twice with v: column k of T is ∂_k Σ_ij (∂²f/∂q_i∂q_j) v_i v_j.
+  /// The variational equations of pullback geodesics need it.
+  virtual void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const = 0;
+};
+
+/// Outcome of inverse kinematics; `message` explains a failure (e.g. distance and reach).
+struct IkResult {
+  bool ok = false;
+  Vec q;
+  std::string message;
+};
+
+/// A kinematic model: its joint space and the task map its metrics pull back.
+class RobotModel {
+ public:
+  virtual ~RobotModel() = default;
+  virtual std::string_view name() const = 0;
+  virtual int dof() const = 0;
+  /// The task point reported in results and used by pullback metrics (end effector here).
+  virtual const TaskMap& task_map() const = 0;
+  /// Names of the IK branch selectors a position target may carry, with their allowed values
+  /// (`{"elbow": {"up", "down"}}`); the first value is the default.
+  virtual std::map<std::string, std::vector<std::string>> ik_branches() const = 0;
+  /// Joint coordinates putting the task point at `position` on the selected branch.
+  virtual IkResult inverse_kinematics(VecIn position,
+                                      const std::map<std::string, std::string>& branch) const = 0;
+};
+
+using RobotRegistry = Registry<RobotModel, Params&>;
+/// Every robot model, by name.
+const RobotRegistry& robot_registry();
+
+}  // namespace geo

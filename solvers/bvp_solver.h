@@ -1,0 +1,56 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/registry.h"
+#include "core/status.h"
+#include "metrics/metric.h"
+#include "solvers/integrator.h"
+
+namespace geo {
+
+/// The geodesic two-point boundary value problem q(0) = q_start, q(1) = q_goal.
+struct BvpProblem {
+  const Metric* metric = nullptr;
+  Eigen::VectorXd q_start, q_goal;
+  /// Times at which the solution is reported in BvpResult::trajectory; empty for none.
+  std::vector<double> t_samples;
+};
+
+/// A sampled trajectory; row i of each matrix is the value at t[i].
+struct Trajectory {
+  std::vector<double> t;
+  Eigen::MatrixXd q, qd, qdd, qddd;
+  bool empty() const { return t.empty(); }
+};
+
+/// How a BVP solve ended. Starts as "not run".
+struct BvpResult {
+  SolveStatus status = SolveStatus::kNotRun;
+  std::string message = "not run";
+  int iterations = 0;                ///< Newton (or optimiser) iterations
+  long rhs_evaluations = 0;          ///< geodesic right-hand sides evaluated by the solve
+  double solve_time_s = 0.0;         ///< wall time of the solve, excluding the sampling pass
+  double boundary_error = 0.0;       ///< max |q(1) − q_goal| of the last iterate
+  Eigen::VectorXd initial_velocity;  ///< q̇(0) of the last iterate
+  /// The last iterate at BvpProblem::t_samples; empty when it could not be sampled.
+  Trajectory trajectory;
+};
+
+class BvpSolver {
+ public:
+  virtual ~BvpSolver() = default;
+  virtual std::string_view name() const = 0;
+  virtual BvpResult solve(const BvpProblem& problem) = 0;
+};
+
+/// Factories receive the `bvp` object, the joint-space dimension and the run's integrator.
+using BvpRegistry = Registry<BvpSolver, Params&, int, std::unique_ptr<Integrator>>;
+/// Every BVP strategy, by name.
+const BvpRegistry& bvp_registry();
+
+}  // namespace geo

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "core/registry.h"
+#include "core/types.h"
+
+namespace geo {
+
+/// ẏ = F(t, y). rhs() follows the SUNDIALS contract: 0 on success, > 0 for a recoverable
+/// failure (a smaller step might succeed), < 0 for an unrecoverable one.
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual int dimension() const = 0;
+  virtual int rhs(double t, VecIn y, VecOut ydot) = 0;
+};
+
+/// Receives the solution at each requested output time, with ẏ = F(t, y) there.
+class OdeObserver {
+ public:
+  virtual ~OdeObserver() = default;
+  virtual void at(int index, double t, VecIn y, VecIn ydot) = 0;
+};
+
+enum class IntegrationStatus { kSuccess, kRhsFailed, kNonFinite, kStepFailed };
+
+/// What one integrate() call did. Counters are for this call only.
+struct IntegrationResult {
+  IntegrationStatus status = IntegrationStatus::kSuccess;
+  std::string message;  ///< empty on success
+  double t_reached = 0.0;
+  long steps = 0;
+  long rhs_evaluations = 0;
+  bool ok() const { return status == IntegrationStatus::kSuccess; }
+};
+
+/// Integrates an OdeSystem over [t_out.front(), t_out.back()] (increasing times), reporting
+/// the solution at each t_out[i] to the observer (if any). `y` holds y(t_out.front()) on entry
+/// and the state reached on return. After the first call with a given dimension, integrate()
+/// does not allocate.
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual std::string_view name() const = 0;
+  virtual IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                                      OdeObserver* observer) = 0;
+};
+
+using IntegratorRegistry = Registry<Integrator, Params&>;
+/// Every integrator, by name.
+const IntegratorRegistry& integrator_registry();
+
+}  // namespace geo

@@ -1,0 +1,29 @@
+#include "solvers/bvp_solver.h"
+#include "solvers/integrator.h"
+#include "solvers/rk4.h"
+#include "solvers/shooting.h"
+
+namespace geo {
+
+const IntegratorRegistry& integrator_registry() {
+  static const IntegratorRegistry registry(
+      "integrator", {
+                        {"rk4", "classical Runge-Kutta, fixed step; param steps (default 400)",
+                         &Rk4::from_params},
+                    });
+  return registry;
+}
+
+const BvpRegistry& bvp_registry() {
+  static const BvpRegistry registry(
+      "BVP strategy",
+      {
+          {"shooting",
+           "Newton on q̇(0) with the variational-equation Jacobian and a line search; params tol, "
+           "max_iterations, jacobian, min_step, initial_velocity",
+           &Shooting::from_params},
+      });
+  return registry;
+}
+
+}  // namespace geo

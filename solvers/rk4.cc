@@ -1,0 +1,103 @@
+#include "solvers/rk4.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace geo {
+
+namespace {
+
+std::string at_time(const char* what, double t, int code = 0) {
+  std::ostringstream msg;
+  msg << what;
+  if (code != 0) msg << " (code " << code << ")";
+  msg << " at t = " << t;
+  return msg.str();
+}
+
+}  // namespace
+
+std::unique_ptr<Integrator> Rk4::from_params(Params& params) {
+  return std::make_unique<Rk4>(params.integer("steps", 400, 1, 100000000));
+}
+
+IntegrationResult Rk4::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                                 OdeObserver* observer) {
+  IntegrationResult result;
+  const Eigen::Index n = ode.dimension();
+  if (k1_.size() != n) {
+    for (Eigen::VectorXd* v :
+         {&k1_, &k2_, &k3_, &k4_, &y_next_, &f_next_, &stage_, &y_dense_, &f_dense_}) {
+      v->resize(n);
+    }
+  }
+  const double t0 = t_out.front(), t1 = t_out.back();
+  const double h = (t1 - t0) / steps_;
+  const double match = 1e-10 * std::abs(h);  // output times closer than this to a node use it
+  result.t_reached = t0;
+
+  // Evaluates F and turns every failure into a status; true when the caller may go on.
+  auto eval = [&](double t, const auto& state, Eigen::VectorXd& f) {
+    const int code = ode.rhs(t, state, f);
+    ++result.rhs_evaluations;
+    if (code != 0) {
+      result.status = IntegrationStatus::kRhsFailed;
+      result.message = at_time("right-hand side failed", t, code);
+      return false;
+    }
+    return true;
+  };
+
+  if (!eval(t0, y, k1_)) return result;
+  size_t next_out = 0;
+  if (observer != nullptr) {
+    for (; next_out < t_out.size() && t_out[next_out] <= t0 + match; ++next_out) {
+      observer->at(static_cast<int>(next_out), t_out[next_out], y, k1_);
+    }
+  }
+  for (int s = 0; s < steps_; ++s) {
+    const double t = t0 + s * h;
+    const double t_next = (s + 1 == steps_) ? t1 : t0 + (s + 1) * h;
+    stage_ = y + (0.5 * h) * k1_;
+    if (!eval(t + 0.5 * h, stage_, k2_)) return result;
+    stage_ = y + (0.5 * h) * k2_;
+    if (!eval(t + 0.5 * h, stage_, k3_)) return result;
+    stage_ = y + h * k3_;
+    if (!eval(t_next, stage_, k4_)) return result;
+    y_next_ = y + (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    ++result.steps;
+    if (!y_next_.allFinite()) {
+      result.status = IntegrationStatus::kNonFinite;
+      result.message = at_time("state became non-finite", t_next);
+      return result;
+    }
+    const bool wants_output = observer != nullptr && next_out < t_out.size();
+    if (s + 1 < steps_ || wants_output) {
+      if (!eval(t_next, y_next_, f_next_)) return result;
+    }
+    if (wants_output) {
+      for (; next_out < t_out.size() && t_out[next_out] <= t_next + match; ++next_out) {
+        const double tau = t_out[next_out];
+        if (std::abs(tau - t_next) <= match) {
+          observer->at(static_cast<int>(next_out), tau, y_next_, f_next_);
+          continue;
+        }
+        // Cubic Hermite interpolation on [t, t_next] from (y, F) at both ends.
+        const double th = (tau - t) / h;
+        const double h00 = (1.0 + 2.0 * th) * (1.0 - th) * (1.0 - th);
+        const double h10 = th * (1.0 - th) * (1.0 - th);
+        const double h01 = th * th * (3.0 - 2.0 * th);
+        const double h11 = th * th * (th - 1.0);
+        y_dense_ = h00 * y + (h10 * h) * k1_ + h01 * y_next_ + (h11 * h) * f_next_;
+        if (!eval(tau, y_dense_, f_dense_)) return result;
+        observer->at(static_cast<int>(next_out), tau, y_dense_, f_dense_);
+      }
+    }
+    y = y_next_;
+    k1_.swap(f_next_);
+    result.t_reached = t_next;
+  }
+  return result;
+}
+
+}  // namespace geo

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include "solvers/integrator.h"
+
+namespace geo {
+
+/// The classical fourth-order Runge–Kutta method with `steps` equal steps over the interval
+/// (the paper's "Runge-Kutta fourth step"). Global error O(h⁴), h = (t1 − t0) / steps.
+/// Output times that fall between steps are filled by cubic Hermite interpolation of the step
+/// ends (y, F), an O(h⁴) dense output, and F is evaluated there.
+class Rk4 final : public Integrator {
+ public:
+  explicit Rk4(int steps) : steps_(steps) {}
+  /// Reads `steps` (default 400, at least 1).
+  static std::unique_ptr<Integrator> from_params(Params& params);
+
+  int steps() const { return steps_; }
+  std::string_view name() const override { return "rk4"; }
+  IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                              OdeObserver* observer) override;
+
+ private:
+  int steps_;
+  // Workspace, sized on first use.
+  Eigen::VectorXd k1_, k2_, k3_, k4_, y_next_, f_next_, stage_, y_dense_, f_dense_;
+};
+
+}  // namespace geo

@@ -1,0 +1,234 @@
+#include "solvers/shooting.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/LU>
+
+namespace geo {
+
+namespace {
+
+/// Integrates geodesics from q_start with a given initial velocity and measures the miss.
+class Shooter {
+ public:
+  Shooter(const BvpProblem& problem, Integrator& integrator)
+      : problem_(problem),
+        integrator_(integrator),
+        n_(problem.metric->dimension()),
+        sensitive_(*problem.metric, true),
+        plain_(*problem.metric, false),
+        y_sensitive_(sensitive_.dimension()),
+        y_plain_(plain_.dimension()) {}
+
+  /// R = q(1; v0) − q_goal and, when `jacobian` is given, ∂R/∂v0 = Sq(1).
+  /// On failure, returns the status and sets `message`.
+  SolveStatus shoot(VecIn v0, Vec& residual, Mat* jacobian) {
+    GeodesicOde& ode = jacobian != nullptr ? sensitive_ : plain_;
+    Eigen::VectorXd& y = jacobian != nullptr ? y_sensitive_ : y_plain_;
+    ode.clear_singularity();
+    ode.initial_state(problem_.q_start, v0, y);
+    const double ends[2] = {0.0, 1.0};
+    const IntegrationResult r = integrator_.integrate(ode, ends, y, nullptr);
+    rhs_evaluations += r.rhs_evaluations;
+    if (!r.ok()) {
+      if (ode.hit_singularity()) {
+        std::ostringstream msg;
+        msg << "metric singular at t = " << ode.singular_t() << ", q = ("
+            << ode.singular_q().transpose() << ")";
+        message = msg.str();
+        return SolveStatus::kSingularMetric;
+      }
+      message = r.message;
+      return SolveStatus::kIntegrationFailed;
+    }
+    residual = y.head(n_) - problem_.q_goal;
+    if (jacobian != nullptr) {
+      *jacobian = Eigen::Map<const Eigen::MatrixXd>(y.data() + 2 * n_, n_, n_);
+    }
+    return SolveStatus::kConverged;
+  }
+
+  /// Central-difference ∂R/∂v0, step √ε-scaled (truncation O(h²) balances round-off at ε^(2/3)).
+  SolveStatus shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
+    SolveStatus s = shoot(v0, residual, nullptr);
+    if (s != SolveStatus::kConverged) return s;
+    jacobian.resize(n_, n_);
+    Vec v = v0, r_plus(n_), r_minus(n_);
+    for (int j = 0; j < n_; ++j) {
+      const double h =
+          std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(v0[j]));
+      v[j] = v0[j] + h;
+      if ((s = shoot(v, r_plus, nullptr)) != SolveStatus::kConverged) return s;
+      v[j] = v0[j] - h;
+      if ((s = shoot(v, r_minus, nullptr)) != SolveStatus::kConverged) return s;
+      v[j] = v0[j];
+      jacobian.col(j) = (r_plus - r_minus) / (2.0 * h);
+    }
+    return SolveStatus::kConverged;
+  }
+
+  /// Samples the geodesic from (q_start, v0) at problem.t_samples, with the exact jerk.
+  SolveStatus sample(VecIn v0, Trajectory& out) {
+    class Sampler final : public OdeObserver {
+     public:
+      Sampler(const Metric& metric, int n, Trajectory& traj)
+          : metric_(metric), n_(n), traj_(traj) {}
+      void at(int i, double t, VecIn y, VecIn ydot) override {
+        traj_.t[i] = t;
+        traj_.q.row(i) = y.head(n_);
+        traj_.qd.row(i) = y.segment(n_, n_);
+        traj_.qdd.row(i) = ydot.segment(n_, n_);
+        // d/dt a(q, v) = ∂a/∂q v + ∂a/∂v a: the tangent map along the flow itself.
+        Vec a(n_), jerk(n_);
+        const Vec v = y.segment(n_, n_), acc = ydot.segment(n_, n_);
+        ok_ = metric_.acceleration_tangent(y.head(n_), v, v, acc, a, jerk) && ok_;
+        traj_.qddd.row(i) = jerk;
+      }
+      bool ok() const { return ok_; }
+
+     private:
+      const Metric& metric_;
+      int n_;
+      Trajectory& traj_;
+      bool ok_ = true;
+    };
+    const size_t m = problem_.t_samples.size();
+    out.t.assign(m, 0.0);
+    for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
+    Sampler sampler(*problem_.metric, n_, out);
+    plain_.clear_singularity();
+    plain_.initial_state(problem_.q_start, v0, y_plain_);
+    const IntegrationResult r =
+        integrator_.integrate(plain_, problem_.t_samples, y_plain_, &sampler);
+    if (!r.ok() || !sampler.ok()) {
+      out = Trajectory{};
+      message += "; the trajectory could not be sampled (" +
+                 (r.ok() ? std::string("singular metric") : r.message) + ")";
+      return plain_.hit_singularity() || !sampler.ok() ? SolveStatus::kSingularMetric
+                                                       : SolveStatus::kIntegrationFailed;
+    }
+    return SolveStatus::kConverged;
+  }
+
+  long rhs_evaluations = 0;
+  std::string message;
+
+ private:
+  const BvpProblem& problem_;
+  Integrator& integrator_;
+  int n_;
+  GeodesicOde sensitive_, plain_;
+  Eigen::VectorXd y_sensitive_, y_plain_;
+};
+
+std::string brief(const char* what, int iterations, double error) {
+  std::ostringstream msg;
+  msg << what << " after " << iterations << " Newton iteration" << (iterations == 1 ? "" : "s")
+      << ", boundary error " << error;
+  return msg.str();
+}
+
+}  // namespace
+
+Shooting::Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator)
+    : options_(options), integrator_(std::move(integrator)) {}
+
+std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
+                                                 std::unique_ptr<Integrator> integrator) {
+  ShootingOptions o;
+  o.tol = params.positive("tol", o.tol);
+  o.max_iterations = params.integer("max_iterations", o.max_iterations, 0, 100000);
+  o.jacobian = params.choice("jacobian", {"variational", "finite_difference"}, "variational") ==
+                       "variational"
+                   ? ShootingOptions::Jacobian::kVariational
+                   : ShootingOptions::Jacobian::kFiniteDifference;
+  o.min_step = params.positive("min_step", o.min_step);
+  if (o.min_step >= 1.0) throw ConfigError(params.field("min_step"), "expected a value below 1");
+  if (params.has("initial_velocity")) o.initial_velocity = params.vector("initial_velocity", dof);
+  return std::make_unique<Shooting>(o, std::move(integrator));
+}
+
+BvpResult Shooting::solve(const BvpProblem& problem) {
+  const auto started = std::chrono::steady_clock::now();
+  BvpResult result;
+  const int n = problem.metric->dimension();
+  Shooter shooter(problem, *integrator_);
+  Vec v = options_.initial_velocity ? Vec(*options_.initial_velocity)
+                                    : Vec(problem.q_goal - problem.q_start);
+  const auto finish = [&](SolveStatus status, std::string message) {
+    result.status = status;
+    result.initial_velocity = v;
+    result.message = std::move(message);
+    result.rhs_evaluations = shooter.rhs_evaluations;
+    result.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  const bool exact = options_.jacobian == ShootingOptions::Jacobian::kVariational;
+  auto evaluate = [&](VecIn v0, Vec& r, Mat& jac) {
+    return exact ? shooter.shoot(v0, r, &jac) : shooter.shoot_finite_difference(v0, r, jac);
+  };
+
+  Vec R(n), R_trial(n), v_trial(n), delta(n);
+  Mat J(n, n), J_trial(n, n);
+  SolveStatus status = evaluate(v, R, J);
+  if (status != SolveStatus::kConverged) {
+    finish(status, shooter.message + " (initial guess)");
+    return result;
+  }
+  for (;;) {
+    result.boundary_error = R.cwiseAbs().maxCoeff();
+    if (result.boundary_error <= options_.tol) {
+      finish(SolveStatus::kConverged, brief("converged", result.iterations, result.boundary_error));
+      break;
+    }
+    if (result.iterations >= options_.max_iterations) {
+      finish(SolveStatus::kMaxIterations,
+             brief("iteration cap reached", result.iterations, result.boundary_error));
+      break;
+    }
+    Eigen::PartialPivLU<Mat> lu(J);
+    if (!(lu.rcond() > 1e-14)) {
+      std::ostringstream msg;
+      msg << "shooting Jacobian ∂q(1)/∂q̇(0) is singular (rcond " << lu.rcond() << ") after "
+          << result.iterations << " iterations: q(1) has a conjugate point";
+      finish(SolveStatus::kSingularJacobian, msg.str());
+      break;
+    }
+    delta = -lu.solve(R);
+    ++result.iterations;
+    // Backtracking on |R|₂ with the Armijo condition for the Newton direction.
+    const double norm = R.norm();
+    double lambda = 1.0;
+    std::string last_failure;
+    for (;;) {
+      v_trial = v + lambda * delta;
+      status = evaluate(v_trial, R_trial, J_trial);
+      if (status == SolveStatus::kConverged && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm)
+        break;
+      if (status != SolveStatus::kConverged) last_failure = shooter.message;
+      lambda *= 0.5;
+      if (lambda < options_.min_step) break;
+    }
+    if (lambda < options_.min_step) {
+      std::string message = brief("line search stalled", result.iterations, result.boundary_error);
+      if (!last_failure.empty()) message += "; last trial: " + last_failure;
+      finish(SolveStatus::kStalled, message);
+      break;
+    }
+    v.swap(v_trial);
+    R.swap(R_trial);
+    J.swap(J_trial);
+  }
+  if (!problem.t_samples.empty()) {
+    shooter.message = result.message;
+    if (shooter.sample(result.initial_velocity, result.trajectory) != SolveStatus::kConverged) {
+      result.message = shooter.message;
+    }
+  }
+  return result;
+}
+
+}  // namespace geo

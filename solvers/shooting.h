@@ -1,0 +1,44 @@
+#pragma once
+
+#include <optional>
+
+#include "solvers/bvp_solver.h"
+#include "solvers/geodesic_ode.h"
+
+namespace geo {
+
+/// Options of single shooting; defaults are the recommended settings.
+struct ShootingOptions {
+  enum class Jacobian { kVariational, kFiniteDifference };
+
+  double tol = 1e-10;       ///< converged when max |q(1) − q_goal| <= tol
+  int max_iterations = 50;  ///< Newton iterations at most
+  /// kVariational: exact, from the variational equations integrated with the geodesic.
+  /// kFiniteDifference: central differences of the residual (a check on the former).
+  Jacobian jacobian = Jacobian::kVariational;
+  double min_step = 1e-6;  ///< the backtracking line search gives up below this step fraction
+  /// q̇(0) to start from; the joint-space line q_goal − q_start when absent.
+  std::optional<Eigen::VectorXd> initial_velocity;
+};
+
+/// Single shooting on the initial velocity: Newton's method on R(v0) = q(1; v0) − q_goal with a
+/// backtracking line search on |R|₂. With the variational Jacobian, convergence is quadratic.
+/// Deterministic: the same problem and options give the same iterates.
+class Shooting final : public BvpSolver {
+ public:
+  Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator);
+  /// Reads tol, max_iterations, jacobian ("variational" | "finite_difference"), min_step and
+  /// initial_velocity (dof values) from a run's `bvp` object.
+  static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
+                                                std::unique_ptr<Integrator> integrator);
+
+  std::string_view name() const override { return "shooting"; }
+  const ShootingOptions& options() const { return options_; }
+  BvpResult solve(const BvpProblem& problem) override;
+
+ private:
+  ShootingOptions options_;
+  std::unique_ptr<Integrator> integrator_;
+};
+
+}  // namespace geo

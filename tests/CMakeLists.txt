@@ -1,0 +1,17 @@
+# Unit and end-to-end tests; every test asserts mathematics or the documented CLI contract.
+add_executable(geo_tests
+  test_metrics.cc
+  test_integrators.cc
+  test_shooting.cc
+  test_allocation.cc)
+target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(geo_tests)
+
+# The command line, run as a user would: exit codes, messages, files written or not.
+add_executable(geo_cli_tests test_cli.cc)
+target_link_libraries(geo_cli_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(geo_cli_tests PRIVATE
+  GEODESIC_BIN="$<TARGET_FILE:geodesic>" SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(geo_cli_tests geodesic)
+gtest_discover_tests(geo_cli_tests)
