@@ -10,7 +10,72 @@ namespace {
 
 std::string type_name(const nlohmann::json& value) { return value.type_name(); }
 
+/// Follows a parse through its callback events to name the field being read when it fails.
+class FieldTracker {
+ public:
+  bool on_event(nlohmann::json::parse_event_t event, const nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if ((event == E::value || event == E::object_start || event == E::array_start) &&
+        !frames_.empty() && frames_.back().array) {
+      ++frames_.back().started;
+    }
+    switch (event) {
+      case E::object_start: frames_.push_back({false, "", 0}); break;
+      case E::array_start: frames_.push_back({true, "", 0}); break;
+      case E::object_end:
+      case E::array_end: frames_.pop_back(); break;
+      case E::key: frames_.back().key = parsed.get<std::string>(); break;
+      case E::value: break;
+    }
+    return true;
+  }
+
+  /// The path of the value the parser was reading (the next element of the innermost array).
+  std::string path() const {
+    std::string out;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      if (f.array) {
+        const int index = (i + 1 == frames_.size()) ? f.started : f.started - 1;
+        out += "[" + std::to_string(index) + "]";
+      } else if (!f.key.empty()) {
+        out += (out.empty() ? "" : ".") + f.key;
+      }
+    }
+    return out;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::string key;
+    int started;
+  };
+  std::vector<Frame> frames_;
+};
+
 }  // namespace
+
+nlohmann::json parse_config(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(source, std::string("malformed JSON: ") + e.what());
+  } catch (const nlohmann::json::out_of_range&) {
+    FieldTracker tracker;
+    try {
+      const nlohmann::json partial = nlohmann::json::parse(text, [&tracker](int, nlohmann::json::parse_event_t event,
+                                             nlohmann::json& parsed) {
+        return tracker.on_event(event, parsed);
+      });
+      (void)partial;  // not reached: the same overflow throws again
+    } catch (const nlohmann::json::exception&) {
+    }
+    const std::string path = tracker.path();
+    throw ConfigError(path.empty() ? source : path,
+                      "expected a finite number (this one overflows a double)");
+  }
+}
 
 std::string join_alternatives(const std::vector<std::string>& names) {
   std::string out;
@@ -33,7 +98,10 @@ std::string Params::field(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
-bool Params::has(const std::string& key) const { return node_.contains(key); }
+bool Params::has(const std::string& key) {
+  used_.insert(key);
+  return node_.contains(key);
+}
 
 const nlohmann::json& Params::require(const std::string& key) {
   used_.insert(key);
@@ -57,7 +125,6 @@ double Params::number(const std::string& key) {
 
 double Params::number(const std::string& key, double fallback) {
   if (!has(key)) {
-    used_.insert(key);
     record(key, fallback);
     return fallback;
   }
@@ -105,7 +172,6 @@ std::string Params::string(const std::string& key) {
 
 std::string Params::string(const std::string& key, const std::string& fallback) {
   if (!has(key)) {
-    used_.insert(key);
     record(key, fallback);
     return fallback;
   }

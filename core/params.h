@@ -34,7 +34,8 @@ class Params {
 
   const std::string& path() const { return path_; }
   std::string field(const std::string& key) const;
-  bool has(const std::string& key) const;
+  /// Whether `key` is present; it counts as an accepted key of this object from now on.
+  bool has(const std::string& key);
 
   double number(const std::string& key);
   double number(const std::string& key, double fallback);
@@ -66,6 +67,10 @@ class Params {
   nlohmann::json* filled_;
   std::set<std::string> used_;
 };
+
+/// Parses a config document. Malformed JSON throws ConfigError at path `source` (the file);
+/// a number JSON can hold but a double cannot (1e999) throws at the field that holds it.
+nlohmann::json parse_config(const std::string& text, const std::string& source);
 
 /// "a, b or c", for messages that list valid names.
 std::string join_alternatives(const std::vector<std::string>& names);

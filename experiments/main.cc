@@ -57,17 +57,14 @@ bool write_atomically(const std::filesystem::path& path, const std::string& text
 int run_command(const std::string& config_path, std::string out_path, bool quiet) {
   std::ifstream in(config_path);
   if (!in) return invalid(config_path + ": cannot open the config file");
-  nlohmann::json config;
-  try {
-    config = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    return invalid(config_path + ": malformed JSON: " + e.what());
-  }
+  std::stringstream text;
+  text << in.rdbuf();
   geo::Experiment experiment;
   try {
-    experiment = geo::load_experiment(config);
+    experiment = geo::load_experiment(geo::parse_config(text.str(), config_path));
   } catch (const geo::ConfigError& e) {
-    return invalid(e.what());
+    // A problem with the document as a whole has no field path: name the file instead.
+    return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());
   }
   if (out_path.empty()) out_path = "results/" + experiment.name + ".json";
 

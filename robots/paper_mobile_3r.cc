@@ -8,34 +8,18 @@
 
 namespace geo {
 
-namespace {
-
-/// The k-th derivative of cos and sin at an angle with cosine c and sine s.
-double dcos(double c, double s, int k) {
-  switch (k & 3) {
-    case 0:
-      return c;
-    case 1:
-      return -s;
-    case 2:
-      return -c;
-    default:
-      return s;
-  }
-}
-double dsin(double c, double s, int k) { return dcos(c, s, k + 3); }
-
-}  // namespace
-
 struct PaperMobile3r::Trig {
-  double c1, s1, c2, s2, c23, s23;
-  explicit Trig(VecIn q)
-      : c1(std::cos(q[0])),
-        s1(std::sin(q[0])),
-        c2(std::cos(q[1])),
-        s2(std::sin(q[1])),
-        c23(std::cos(q[1] + q[2])),
-        s23(std::sin(q[1] + q[2])) {}
+  // Derivative cycles: d^k cos(x) = C[k & 3] with C = (c, −s, −c, s), d^k sin(x) = C[(k + 3) & 3].
+  double C1[4], C2[4], C23[4];
+  explicit Trig(VecIn q) {
+    cycle(q[0], C1);
+    cycle(q[1], C2);
+    cycle(q[1] + q[2], C23);
+  }
+  static void cycle(double angle, double* C) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    C[0] = c, C[1] = -s, C[2] = -c, C[3] = s;
+  }
 };
 
 PaperMobile3r::PaperMobile3r(const PaperMobile3rParams& params)
@@ -62,38 +46,46 @@ Eigen::Vector3d PaperMobile3r::shoulder() const {
 }
 
 // Every partial derivative of eq (17) has a closed form: with r = l2 c2 + l3 c23 and
-// z = l2 s2 + l3 s23, p_x = c1 r, p_y = s1 r, p_z = z, and derivatives of c and s cycle.
+// z = l2 s2 + l3 s23, p_x = c1 r, p_y = s1 r, p_z = z (platform frame), and the derivatives of
+// cos and sin cycle with period 4.
 Eigen::Vector3d PaperMobile3r::partial(const Trig& t, int a1, int a2, int a3) const {
   const double l2 = params_.l2, l3 = params_.l3;
-  const double r = (a3 == 0 ? l2 * dcos(t.c2, t.s2, a2) : 0.0) + l3 * dcos(t.c23, t.s23, a2 + a3);
-  const double z = (a3 == 0 ? l2 * dsin(t.c2, t.s2, a2) : 0.0) + l3 * dsin(t.c23, t.s23, a2 + a3);
-  const Eigen::Vector3d platform(dcos(t.c1, t.s1, a1) * r, dsin(t.c1, t.s1, a1) * r,
-                                 a1 == 0 ? z : 0.0);
-  return world_R_platform_ * platform;
+  const int k23 = a2 + a3;
+  const double r = (a3 == 0 ? l2 * t.C2[a2 & 3] : 0.0) + l3 * t.C23[k23 & 3];
+  const double z = (a3 == 0 ? l2 * t.C2[(a2 + 3) & 3] : 0.0) + l3 * t.C23[(k23 + 3) & 3];
+  return Eigen::Vector3d(t.C1[a1 & 3] * r, t.C1[(a1 + 3) & 3] * r, a1 == 0 ? z : 0.0);
+}
+
+void PaperMobile3r::to_world(TaskMat& M) const {
+  if (rotated_) M = world_R_platform_ * M;
 }
 
 void PaperMobile3r::evaluate(VecIn q, TaskJet& jet) const {
   const Trig t(q);
-  jet.p = shoulder() + partial(t, 0, 0, 0);
+  jet.p = shoulder() + world_R_platform_ * partial(t, 0, 0, 0);
   jet.J.resize(3, 3);
-  for (int j = 0; j < 3; ++j) {
-    int a[3] = {0, 0, 0};
-    ++a[j];
-    jet.J.col(j) = partial(t, a[0], a[1], a[2]);
-  }
-  for (int k = 0; k < 3; ++k) {
-    jet.dJ[k].resize(3, 3);
-    for (int j = 0; j < 3; ++j) {
-      int a[3] = {0, 0, 0};
-      ++a[k];
-      ++a[j];
-      jet.dJ[k].col(j) = partial(t, a[0], a[1], a[2]);
-    }
-  }
+  jet.J << partial(t, 1, 0, 0), partial(t, 0, 1, 0), partial(t, 0, 0, 1);
+  to_world(jet.J);
+  // The six distinct second partials, ∂²f/∂q_k∂q_j = column j of dJ[k].
+  const Eigen::Vector3d f11 = partial(t, 2, 0, 0), f12 = partial(t, 1, 1, 0),
+                        f13 = partial(t, 1, 0, 1), f22 = partial(t, 0, 2, 0),
+                        f23 = partial(t, 0, 1, 1), f33 = partial(t, 0, 0, 2);
+  jet.dJ[0].resize(3, 3);
+  jet.dJ[0] << f11, f12, f13;
+  jet.dJ[1].resize(3, 3);
+  jet.dJ[1] << f12, f22, f23;
+  jet.dJ[2].resize(3, 3);
+  jet.dJ[2] << f13, f23, f33;
+  for (int k = 0; k < 3; ++k) to_world(jet.dJ[k]);
 }
 
 void PaperMobile3r::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
   const Trig t(q);
+  // The ten distinct third partials, indexed by (a1, a2) with a3 = 3 − a1 − a2.
+  Eigen::Vector3d D[4][4];
+  for (int a1 = 0; a1 <= 3; ++a1) {
+    for (int a2 = 0; a1 + a2 <= 3; ++a2) D[a1][a2] = partial(t, a1, a2, 3 - a1 - a2);
+  }
   T.setZero(3, 3);
   for (int k = 0; k < 3; ++k) {
     for (int i = 0; i < 3; ++i) {
@@ -102,10 +94,11 @@ void PaperMobile3r::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
         ++a[k];
         ++a[i];
         ++a[j];
-        T.col(k) += (v[i] * v[j]) * partial(t, a[0], a[1], a[2]);
+        T.col(k) += (v[i] * v[j]) * D[a[0]][a[1]];
       }
     }
   }
+  to_world(T);
 }
 
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {

@@ -46,11 +46,14 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
 
  private:
   struct Trig;
-  /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), world frame.
+  /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), platform frame.
   Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
+  /// Rotates platform-frame columns into the world frame (a no-op when φ = 0).
+  void to_world(TaskMat& M) const;
 
   PaperMobile3rParams params_;
   Eigen::Matrix3d world_R_platform_;
+  bool rotated_;
 };
 
 }  // namespace geo

@@ -1,1 +1,609 @@
+// End-to-end tests of the `geodesic` command line, run as a user would run it: exit codes,
+// the one-line error on stderr, and files written or not.
+//
+// Contract: `geodesic run CONFIG --out FILE` exits 0 when every run converged, 3 when the
+// experiment completed but some run did not (the result is still written), 2 on invalid input
+// with exactly one stderr line `error: <field path>: <what is wrong and what is expected>` and
+// nothing written.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kExitOk = 0;
+constexpr int kExitInvalid = 2;
+constexpr int kExitNotConverged = 3;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string quoted = "'";
+  for (char c : s) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+/// A fresh directory under the system temp dir, removed with everything in it.
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path_ = fs::temp_directory_path() /
+            ("geo_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+struct CliRun {
+  int exit_code = -1;  // 128 + signal when the process was killed by a signal
+  std::string out;
+  std::string err;
+};
+
+/// A sandbox for one test: `work` holds configs and results, `io` the captured streams, so that
+/// `work` can be checked for stray files.
+class Sandbox {
+ public:
+  Sandbox() : work_(dir_.path() / "work"), io_(dir_.path() / "io") {
+    fs::create_directories(work_);
+    fs::create_directories(io_);
+  }
+
+  const fs::path& work() const { return work_; }
+
+  fs::path write_config(const std::string& name, const std::string& text) const {
+    const fs::path path = work_ / name;
+    write_text(path, text);
+    return path;
+  }
+  fs::path write_config(const std::string& name, const json& config) const {
+    return write_config(name, config.dump(2));
+  }
+
+  /// Runs the geodesic binary with `args`, capturing stdout, stderr and the exit status.
+  CliRun run(const std::vector<std::string>& args) const {
+    const fs::path out = io_ / "stdout", err = io_ / "stderr";
+    std::string command = shell_quote(GEODESIC_BIN);
+    for (const std::string& a : args) command += " " + shell_quote(a);
+    command += " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+    const int status = std::system(command.c_str());
+    CliRun r;
+    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    r.out = read_text(out);
+    r.err = read_text(err);
+    return r;
+  }
+
+  /// Names of the files in `work`, sorted.
+  std::vector<std::string> work_files() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(work_)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+ private:
+  TempDir dir_;
+  fs::path work_, io_;
+};
+
+fs::path shipped_config(const std::string& name) {
+  return fs::path(SOURCE_DIR) / "experiments" / "configs" / name;
+}
+
+const json& paper_3r_config() {
+  static const json config = json::parse(read_text(shipped_config("paper_3r.json")));
+  return config;
+}
+
+/// Asserts the invalid-input contract: exit 2, exactly one stderr line, starting "error: ".
+void expect_one_error_line(const CliRun& r) {
+  EXPECT_EQ(r.exit_code, kExitInvalid) << "stderr: " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
+  EXPECT_TRUE(r.err.ends_with('\n')) << "stderr: " << r.err;
+  EXPECT_TRUE(r.err.starts_with("error: ")) << "stderr: " << r.err;
+}
+
+size_t rows_of_width(const json& m, size_t width) {
+  if (!m.is_array()) return 0;
+  for (const json& row : m) {
+    if (!row.is_array() || row.size() != width) return 0;
+  }
+  return m.size();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Invalid input: one mutation of the paper_3r config each.
+
+using Mutation = std::function<void(json&)>;
+
+/// A string that the test replaces, quotes included, by `BadInput::literal` in the config text:
+/// how values JSON cannot hold (1e999, NaN) get into a config.
+constexpr const char* kLiteralMarker = "@literal@";
+
+struct BadInput {
+  std::string name;
+  Mutation mutate;
+  std::vector<std::string> expected;  // substrings of the error line
+  std::string literal = "";           // replaces the quoted kLiteralMarker when set
+  std::function<std::string(std::string)> edit_text = nullptr;  // applied to the config text
+};
+
+void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
+
+Mutation set(const std::string& pointer, json value) {
+  return [pointer, value](json& c) { c[json::json_pointer(pointer)] = value; };
+}
+
+Mutation erase(const std::string& pointer) {
+  return [pointer](json& c) {
+    const json::json_pointer p(pointer);
+    c.at(p.parent_pointer()).erase(p.back());
+  };
+}
+
+Mutation both(Mutation first, Mutation second) {
+  return [first, second](json& c) {
+    first(c);
+    second(c);
+  };
+}
+
+Mutation add_second_run(json run) {
+  return [run](json& c) { c["runs"].push_back(run); };
+}
+
+json run_labelled(const std::string& label) {
+  json run = paper_3r_config()["runs"][0];
+  run["label"] = label;
+  return run;
+}
+
+const Mutation kNoChange = [](json&) {};
+
+class RejectsInvalidInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(RejectsInvalidInput, ExitsTwoWithOneErrorLineAndWritesNothing) {
+  const BadInput& c = GetParam();
+  json config = paper_3r_config();
+  c.mutate(config);
+  std::string text = config.dump(2);
+  if (!c.literal.empty()) {
+    const std::string marker = std::string("\"") + kLiteralMarker + "\"";
+    const size_t at = text.find(marker);
+    ASSERT_NE(at, std::string::npos) << "the mutation must place the literal marker";
+    text.replace(at, marker.size(), c.literal);
+  }
+  if (c.edit_text) text = c.edit_text(text);
+
+  Sandbox box;
+  const fs::path config_path = box.write_config("config.json", text);
+  const fs::path out = box.work() / "result.json";
+  const CliRun r = box.run({"run", config_path.string(), "--out", out.string()});
+
+  expect_one_error_line(r);
+  for (const std::string& s : c.expected) {
+    EXPECT_NE(r.err.find(s), std::string::npos) << "expected \"" << s << "\" in: " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(box.work_files(), std::vector<std::string>{"config.json"})
+      << "nothing but the config may be left in the result's directory";
+}
+
+const BadInput kBadInputs[] = {
+    // Not JSON at all.
+    {"truncated_json",
+     kNoChange,
+     {"malformed JSON"},
+     "",
+     [](std::string t) { return t.substr(0, t.size() / 2); }},
+    {"nan_literal", set("/robot/d", kLiteralMarker), {"malformed JSON"}, "NaN"},
+    {"root_not_object", [](json& c) { c = json::array(); }, {"config.json: expected an object, got array"}},
+
+    // Unknown names: the message lists the valid ones.
+    {"unknown_robot_model",
+     set("/robot/model", "puma"),
+     {"robot.model: unknown robot model \"puma\"; expected \"paper_mobile_3r\""}},
+    {"unknown_metric",
+     set("/metric/type", "riemann"),
+     {"metric.type: unknown metric \"riemann\"; expected \"arc_length\""}},
+    {"unknown_integrator",
+     set("/runs/0/integrator/type", "euler"),
+     {"runs[0].integrator.type: unknown integrator \"euler\"; expected \"rk4\""}},
+    {"unknown_bvp_strategy",
+     set("/runs/0/bvp/type", "collocation"),
+     {"runs[0].bvp.type: unknown BVP strategy \"collocation\"; expected \"shooting\""}},
+    {"unknown_jacobian",
+     set("/runs/0/bvp/jacobian", "broyden"),
+     {"runs[0].bvp.jacobian: unknown value \"broyden\"; expected \"variational\" or "
+      "\"finite_difference\""}},
+    {"unknown_elbow_branch",
+     set("/start/elbow", "sideways"),
+     {"start.elbow: unknown value \"sideways\"; expected \"up\" or \"down\""}},
+
+    // Missing fields.
+    {"missing_name", erase("/name"), {"name: required field is missing"}},
+    {"missing_robot", erase("/robot"), {"robot: required field is missing"}},
+    {"missing_robot_model", erase("/robot/model"), {"robot.model: required field is missing"}},
+    {"missing_metric", erase("/metric"), {"metric: required field is missing"}},
+    {"missing_metric_type", erase("/metric/type"), {"metric.type: required field is missing"}},
+    {"missing_start", erase("/start"), {"start: required field is missing"}},
+    {"missing_goal", erase("/goal"), {"goal: required field is missing"}},
+    {"start_without_joints_or_position",
+     set("/start", json::object()),
+     {"start: expected joints (radians) or position"}},
+    {"missing_runs", erase("/runs"), {"runs: required field is missing"}},
+    {"missing_run_label", erase("/runs/0/label"), {"runs[0].label: required field is missing"}},
+    {"missing_run_bvp", erase("/runs/0/bvp"), {"runs[0].bvp: required field is missing"}},
+    {"missing_bvp_type",
+     erase("/runs/0/bvp/type"),
+     {"runs[0].bvp.type: required field is missing"}},
+    {"missing_integrator_type",
+     erase("/runs/0/integrator/type"),
+     {"runs[0].integrator.type: required field is missing"}},
+
+    // Empty or mistyped values.
+    {"empty_runs", set("/runs", json::array()), {"runs: expected at least one run"}},
+    {"runs_not_array", set("/runs", json::object()), {"runs: expected an array, got object"}},
+    {"empty_name", set("/name", ""), {"name: expected a non-empty string"}},
+    {"robot_not_object",
+     set("/robot", "paper_mobile_3r"),
+     {"robot: expected an object, got string"}},
+    {"integrator_not_object",
+     set("/runs/0/integrator", json::array()),
+     {"runs[0].integrator: expected an object, got array"}},
+    {"samples_not_integer", set("/samples", 100.5), {"samples: expected an integer"}},
+    {"position_item_not_number",
+     set("/start/position/1", "0.04"),
+     {"start.position[1]: expected a number, got string"}},
+
+    // Wrong vector sizes.
+    {"start_joints_size",
+     set("/start", {{"joints", {0.1, 0.2}}}),
+     {"start.joints: expected 3 values, got 2"}},
+    {"start_position_size",
+     set("/start/position", {1.1, 0.0}),
+     {"start.position: expected 3 values, got 2"}},
+    {"goal_position_size",
+     set("/goal/position", {0.9, 0.2, 1.5, 0.0}),
+     {"goal.position: expected 3 values, got 4"}},
+    {"initial_velocity_size",
+     set("/runs/0/bvp/initial_velocity", {0.1, 0.2}),
+     {"runs[0].bvp.initial_velocity: expected 3 values, got 2"}},
+
+    // Non-finite numbers: 1e999 is valid JSON syntax that parses to inf. Disabled: the CLI
+    // aborts (see the report) instead of exiting 2 with the field path.
+    {"non_finite_robot_d", set("/robot/d", kLiteralMarker), {"robot.d"}, "1e999"},
+    {"non_finite_position",
+     set("/start/position/0", kLiteralMarker),
+     {"start.position[0]"},
+     "-1e999"},
+
+    // Non-positive steps and samples, and other out-of-range numbers.
+    {"zero_steps",
+     set("/runs/0/integrator/steps", 0),
+     {"runs[0].integrator.steps: expected an integer in [1, ", "got 0"}},
+    {"negative_steps",
+     set("/runs/0/integrator/steps", -400),
+     {"runs[0].integrator.steps: expected an integer in [1, ", "got -400"}},
+    {"zero_samples", set("/samples", 0), {"samples: expected an integer in [2, ", "got 0"}},
+    {"one_sample", set("/samples", 1), {"samples: expected an integer in [2, ", "got 1"}},
+    {"zero_tol", set("/runs/0/bvp/tol", 0.0), {"runs[0].bvp.tol: expected a positive number"}},
+    {"negative_tol",
+     set("/runs/0/bvp/tol", -1e-9),
+     {"runs[0].bvp.tol: expected a positive number"}},
+    {"negative_max_iterations",
+     set("/runs/0/bvp/max_iterations", -1),
+     {"runs[0].bvp.max_iterations: expected an integer in [0, "}},
+    {"min_step_not_below_one",
+     set("/runs/0/bvp/min_step", 1.0),
+     {"runs[0].bvp.min_step: expected a value below 1"}},
+    {"zero_link_length", set("/robot/l2", 0.0), {"robot.l2: expected a positive number, got 0"}},
+    {"negative_singular_rcond",
+     set("/metric/singular_rcond", -1.0),
+     {"metric.singular_rcond: expected a positive number"}},
+
+    // Positions the arm cannot reach: the message gives distance and reach. The shoulder is at
+    // the origin (d = h = 0), so (5, 0, 1) is √26 = 5.09902 away.
+    {"start_beyond_reach",
+     set("/start/position", {5.0, 0.0, 1.0}),
+     {"start.position: (5, 0, 1) is 5.09902 from the shoulder at (0, 0, 0), beyond the reach "
+      "l2 + l3 = 2: out of reach"}},
+    {"goal_beyond_reach",
+     set("/goal/position", {0.0, 3.0, 0.0}),
+     {"goal.position: (0, 3, 0) is 3 from the shoulder", "beyond the reach l2 + l3 = 2"}},
+    {"start_inside_inner_reach",
+     both(set("/robot/l3", 0.5), set("/start/position", {0.1, 0.0, 0.0})),
+     {"start.position: (0.1, 0, 0) is 0.1 from the shoulder",
+      "inside the inner reach |l2 - l3| = 0.5"}},
+    {"start_on_waist_axis",
+     set("/start/position", {0.0, 0.0, 1.5}),
+     {"start.position: (0, 0, 1.5) lies on the waist axis"}},
+
+    // Unknown keys anywhere.
+    {"unknown_top_level_key", set("/sample", 5), {"sample: unknown field; accepted here: "}},
+    {"unknown_robot_key", set("/robot/length", 1.0), {"robot.length: unknown field"}},
+    {"unknown_metric_key", set("/metric/weight", 1.0), {"metric.weight: unknown field"}},
+    {"unknown_start_key", set("/start/elbw", "up"), {"start.elbw: unknown field"}},
+    {"unknown_goal_key", set("/goal/orientation", {0, 0, 0}), {"goal.orientation: unknown field"}},
+    {"elbow_with_joints",
+     set("/start", {{"joints", {0.1, 0.2, 0.3}}, {"elbow", "up"}}),
+     {"start.elbow: unknown field"}},
+    {"unknown_run_key", set("/runs/0/comment", "x"), {"runs[0].comment: unknown field"}},
+    {"unknown_second_run_key",
+     add_second_run([] {
+       json run = run_labelled("second");
+       run["bvp"]["tolerance"] = 1e-9;
+       return run;
+     }()),
+     {"runs[1].bvp.tolerance: unknown field"}},
+    {"unknown_bvp_key",
+     set("/runs/0/bvp/tolerance", 1e-9),
+     {"runs[0].bvp.tolerance: unknown field"}},
+    {"unknown_integrator_key",
+     set("/runs/0/integrator/step", 10),
+     {"runs[0].integrator.step: unknown field"}},
+    // The list of accepted keys must name every key that is accepted, defaulted or not.
+    // Disabled: optional keys left out of the config are missing from the list (see the report).
+    {"unknown_run_key_lists_integrator",
+     both(erase("/runs/0/integrator"), set("/runs/0/comment", "x")),
+     {"runs[0].comment: unknown field; accepted here: ", "\"integrator\""}},
+    {"unknown_bvp_key_lists_initial_velocity",
+     set("/runs/0/bvp/tolerance", 1e-9),
+     {"runs[0].bvp.tolerance: unknown field; accepted here: ", "\"initial_velocity\""}},
+
+    // Ambiguous or duplicated.
+    {"duplicate_label",
+     add_second_run(run_labelled("rk4-shooting")),
+     {"runs[1].label: duplicate label \"rk4-shooting\""}},
+    {"start_joints_and_position",
+     set("/start/joints", {0.1, 0.2, 0.3}),
+     {"start: give either joints or position, not both"}},
+};
+
+INSTANTIATE_TEST_SUITE_P(Cli, RejectsInvalidInput, ::testing::ValuesIn(kBadInputs),
+                         [](const ::testing::TestParamInfo<BadInput>& info) {
+                           return info.param.name;
+                         });
+
+TEST(CliRun, MissingConfigFileIsInvalidInput) {
+  Sandbox box;
+  const fs::path out = box.work() / "result.json";
+  const CliRun r =
+      box.run({"run", (box.work() / "no_such_config.json").string(), "--out", out.string()});
+  expect_one_error_line(r);
+  EXPECT_NE(r.err.find("no_such_config.json: cannot open"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(box.work_files().empty());
+}
+
+// The paper's endpoints with the arm base as printed lie 2.18947 from the shoulder.
+TEST(CliRun, RefusesThePaperConfigAsWritten) {
+  Sandbox box;
+  const fs::path out = box.work() / "result.json";
+  const CliRun r =
+      box.run({"run", shipped_config("paper_3r_as_written.json").string(), "--out", out.string()});
+  expect_one_error_line(r);
+  EXPECT_TRUE(r.err.starts_with("error: start.position: ")) << r.err;
+  EXPECT_NE(r.err.find("is 2.18947 from the shoulder at (-1, 0, 1)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("beyond the reach l2 + l3 = 2: out of reach"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(box.work_files().empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Usage errors.
+
+class RejectsBadUsage : public ::testing::TestWithParam<std::vector<std::string>> {};
+
+TEST_P(RejectsBadUsage, ExitsTwoWithOneErrorLine) {
+  Sandbox box;
+  const fs::path out = box.work() / "result.json";
+  std::vector<std::string> args = GetParam();
+  for (std::string& a : args) {
+    if (a == "CONFIG") a = shipped_config("paper_3r.json").string();
+    if (a == "OUT") a = out.string();
+  }
+  const CliRun r = box.run(args);
+  expect_one_error_line(r);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(box.work_files().empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, RejectsBadUsage,
+                         ::testing::Values(std::vector<std::string>{"run", "CONFIG", "--out", "OUT",
+                                                                    "--bogus"},
+                                           std::vector<std::string>{"run", "--out", "OUT"},
+                                           std::vector<std::string>{"run", "CONFIG", "--out"},
+                                           std::vector<std::string>{"frobnicate", "CONFIG"},
+                                           std::vector<std::string>{}));
+
+// ---------------------------------------------------------------------------------------------
+// `geodesic list`.
+
+TEST(CliList, DescribesEveryRegisteredPart) {
+  Sandbox box;
+  const CliRun r = box.run({"list"});
+  EXPECT_EQ(r.exit_code, kExitOk) << r.err;
+  EXPECT_EQ(r.err, "");
+  for (const char* heading : {"robot models:", "metrics:", "integrators:", "BVP strategies:"}) {
+    EXPECT_NE(r.out.find(std::string(heading) + "\n"), std::string::npos) << heading;
+  }
+  // Each entry is one line: two spaces, the name, padding, a description.
+  for (const std::string name : {"paper_mobile_3r", "arc_length", "rk4", "shooting"}) {
+    const size_t at = r.out.find("\n  " + name + " ");
+    ASSERT_NE(at, std::string::npos) << name << " not listed in:\n" << r.out;
+    const size_t end = r.out.find('\n', at + 1);
+    std::string description = r.out.substr(at + 3 + name.size(), end - (at + 3 + name.size()));
+    description.erase(0, description.find_first_not_of(' '));
+    EXPECT_GE(description.size(), 10u) << name << " has no description";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Successful and non-converged runs.
+
+struct RunResult {
+  CliRun cli;
+  json doc;
+  std::vector<std::string> files;
+};
+
+/// Runs `config` quietly; `doc` is the parsed result, null when none was written.
+RunResult run_config(const json& config) {
+  Sandbox box;
+  const fs::path config_path = box.write_config("config.json", config);
+  const fs::path out = box.work() / "result.json";
+  RunResult rr;
+  rr.cli = box.run({"run", config_path.string(), "--out", out.string(), "--quiet"});
+  rr.files = box.work_files();
+  if (fs::exists(out)) rr.doc = json::parse(read_text(out));
+  return rr;
+}
+
+TEST(CliRun, PaperConfigConvergesToTheStraightSegment) {
+  Sandbox box;
+  const fs::path out = box.work() / "result.json";
+  const CliRun r =
+      box.run({"run", shipped_config("paper_3r.json").string(), "--out", out.string()});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_EQ(box.work_files(), std::vector<std::string>{"result.json"}) << "no temp files left";
+  const json doc = json::parse(read_text(out));
+
+  for (const char* key : {"name", "config", "code_version", "machine", "created", "runs"}) {
+    EXPECT_TRUE(doc.contains(key)) << key;
+  }
+  EXPECT_EQ(doc["name"], "paper_3r");
+  // The recorded config has the defaults filled in.
+  const json& config = doc["config"];
+  EXPECT_EQ(config["runs"][0]["bvp"]["jacobian"], "variational");
+  EXPECT_TRUE(config["runs"][0]["bvp"].contains("min_step"));
+  EXPECT_EQ(config["robot"]["l2"], 1.0);
+  EXPECT_EQ(config["robot"]["l3"], 1.0);
+  EXPECT_TRUE(config["metric"].contains("singular_rcond"));
+  EXPECT_EQ(config["samples"], 201);
+
+  ASSERT_EQ(doc["runs"].size(), 1u);
+  const json& run = doc["runs"][0];
+  EXPECT_EQ(run["label"], "rk4-shooting");
+  EXPECT_EQ(run["status"], "converged");
+  EXPECT_TRUE(run["message"].is_string());
+  EXPECT_TRUE(run["runtime_s"].is_number());
+  EXPECT_GE(run["runtime_s"].get<double>(), 0.0);
+  EXPECT_GT(run["iterations"].get<int>(), 0);
+  EXPECT_GT(run["rhs_evaluations"].get<long>(), 0);
+  for (const char* key :
+       {"boundary_error", "straightness", "length", "energy", "speed_variation", "max_jerk"}) {
+    EXPECT_TRUE(run["measures"][key].is_number()) << key;
+  }
+  // |P2 − P1| = 0.272777: the arc-length geodesic is the straight segment between them.
+  EXPECT_NEAR(run["measures"]["length"].get<double>(), 0.272777, 1e-6);
+
+  const size_t samples = 201;
+  const json& traj = run["trajectory"];
+  ASSERT_TRUE(traj["t"].is_array());
+  EXPECT_EQ(traj["t"].size(), samples);
+  EXPECT_EQ(traj["t"].front().get<double>(), 0.0);
+  EXPECT_EQ(traj["t"].back().get<double>(), 1.0);
+  for (const char* key : {"q", "qd", "qdd", "qddd", "task"}) {
+    EXPECT_EQ(rows_of_width(traj[key], 3), samples) << key;
+  }
+  // The task path starts at P1 and ends at P2 (tol 1e-12 in joint space, |J| ≤ 2).
+  const json& task = traj["task"];
+  const json& p1 = config["start"]["position"];
+  const json& p2 = config["goal"]["position"];
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(task.front()[i].get<double>(), p1[i].get<double>(), 1e-9);
+    EXPECT_NEAR(task.back()[i].get<double>(), p2[i].get<double>(), 1e-9);
+  }
+}
+
+TEST(CliRun, QuietSuccessPrintsNothing) {
+  const RunResult rr = run_config(paper_3r_config());
+  EXPECT_EQ(rr.cli.exit_code, kExitOk) << rr.cli.err;
+  EXPECT_EQ(rr.cli.err, "");
+  EXPECT_EQ(rr.cli.out, "");
+}
+
+TEST(CliRun, IterationCapExitsThreeAndStillWritesTheResult) {
+  json config = paper_3r_config();
+  config["runs"][0]["bvp"]["max_iterations"] = 0;
+  const RunResult rr = run_config(config);
+  EXPECT_EQ(rr.cli.exit_code, kExitNotConverged) << rr.cli.err;
+  ASSERT_TRUE(rr.doc.is_object()) << "the result must be written";
+  EXPECT_EQ(rr.files, (std::vector<std::string>{"config.json", "result.json"}));
+  ASSERT_EQ(rr.doc["runs"].size(), 1u);
+  EXPECT_EQ(rr.doc["runs"][0]["status"], "max_iterations");
+  EXPECT_EQ(rr.doc["runs"][0]["iterations"], 0);
+}
+
+TEST(CliRun, OneRunNotConvergedAmongOthersExitsThree) {
+  json config = paper_3r_config();
+  json capped = run_labelled("capped");
+  capped["bvp"]["max_iterations"] = 0;
+  config["runs"].push_back(capped);
+  const RunResult rr = run_config(config);
+  EXPECT_EQ(rr.cli.exit_code, kExitNotConverged) << rr.cli.err;
+  ASSERT_TRUE(rr.doc.is_object());
+  ASSERT_EQ(rr.doc["runs"].size(), 2u);
+  EXPECT_EQ(rr.doc["runs"][0]["label"], "rk4-shooting");
+  EXPECT_EQ(rr.doc["runs"][0]["status"], "converged");
+  EXPECT_EQ(rr.doc["runs"][1]["label"], "capped");
+  EXPECT_EQ(rr.doc["runs"][1]["status"], "max_iterations");
+}
+
+TEST(CliRun, SameConfigGivesIdenticalTrajectories) {
+  const RunResult first = run_config(paper_3r_config());
+  const RunResult second = run_config(paper_3r_config());
+  ASSERT_EQ(first.cli.exit_code, kExitOk) << first.cli.err;
+  ASSERT_EQ(second.cli.exit_code, kExitOk) << second.cli.err;
+  ASSERT_EQ(first.doc["runs"].size(), second.doc["runs"].size());
+  for (size_t i = 0; i < first.doc["runs"].size(); ++i) {
+    EXPECT_EQ(first.doc["runs"][i]["trajectory"], second.doc["runs"][i]["trajectory"]) << i;
+    EXPECT_EQ(first.doc["runs"][i]["measures"], second.doc["runs"][i]["measures"]) << i;
+  }
+  EXPECT_EQ(first.doc["config"], second.doc["config"]);
+}
+
+}  // namespace
