@@ -78,13 +78,21 @@ void BM_PaperBvp(benchmark::State& state, geo::ShootingOptions::Jacobian jacobia
   if (result.status != geo::SolveStatus::kConverged || !(result.boundary_error <= options.tol)) {
     state.SkipWithError(result.message.c_str());
   }
-  state.counters["iterations"] = result.iterations;
+  state.counters["newton_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
 }
 BENCHMARK_CAPTURE(BM_PaperBvp, variational, geo::ShootingOptions::Jacobian::kVariational)
-    ->Arg(25)->Arg(50)->Arg(100)->Arg(400)->Unit(benchmark::kMicrosecond);
+    ->Arg(8)
+    ->Arg(10)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(400)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_PaperBvp, finite_difference, geo::ShootingOptions::Jacobian::kFiniteDifference)
-    ->Arg(50)->Arg(400)->Unit(benchmark::kMicrosecond);
+    ->Arg(50)
+    ->Arg(400)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -20,12 +20,21 @@ class FieldTracker {
       ++frames_.back().started;
     }
     switch (event) {
-      case E::object_start: frames_.push_back({false, "", 0}); break;
-      case E::array_start: frames_.push_back({true, "", 0}); break;
+      case E::object_start:
+        frames_.push_back({false, "", 0});
+        break;
+      case E::array_start:
+        frames_.push_back({true, "", 0});
+        break;
       case E::object_end:
-      case E::array_end: frames_.pop_back(); break;
-      case E::key: frames_.back().key = parsed.get<std::string>(); break;
-      case E::value: break;
+      case E::array_end:
+        frames_.pop_back();
+        break;
+      case E::key:
+        frames_.back().key = parsed.get<std::string>();
+        break;
+      case E::value:
+        break;
     }
     return true;
   }
@@ -64,10 +73,10 @@ nlohmann::json parse_config(const std::string& text, const std::string& source) 
   } catch (const nlohmann::json::out_of_range&) {
     FieldTracker tracker;
     try {
-      const nlohmann::json partial = nlohmann::json::parse(text, [&tracker](int, nlohmann::json::parse_event_t event,
-                                             nlohmann::json& parsed) {
-        return tracker.on_event(event, parsed);
-      });
+      const nlohmann::json partial = nlohmann::json::parse(
+          text, [&tracker](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+            return tracker.on_event(event, parsed);
+          });
       (void)partial;  // not reached: the same overflow throws again
     } catch (const nlohmann::json::exception&) {
     }

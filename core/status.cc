@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 7> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 8> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -15,6 +15,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 7> kNames{{
     {SolveStatus::kSingularMetric, "singular_metric"},
     {SolveStatus::kSingularJacobian, "singular_jacobian"},
     {SolveStatus::kStalled, "stalled"},
+    {SolveStatus::kInvalidInput, "invalid_input"},
 }};
 
 }  // namespace

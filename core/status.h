@@ -14,6 +14,7 @@ enum class SolveStatus {
   kSingularMetric,     ///< "singular_metric": G became singular along the trajectory
   kSingularJacobian,   ///< "singular_jacobian": the Newton matrix lost rank
   kStalled,            ///< "stalled": the line search found no step that lowers the residual
+  kInvalidInput,       ///< "invalid_input": the problem or the options break a stated rule
 };
 
 std::string_view ToString(SolveStatus status);

@@ -120,7 +120,7 @@ Experiment load_experiment(const json& config) {
   return ex;
 }
 
-RunOutcome run_one(Experiment& ex, size_t index) {
+RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   RunOutcome out;
   RunSpec& spec = ex.runs.at(index);
   out.label = spec.label;
@@ -131,6 +131,11 @@ RunOutcome run_one(Experiment& ex, size_t index) {
   problem.t_samples.resize(static_cast<size_t>(ex.samples));
   for (int i = 0; i < ex.samples; ++i) {
     problem.t_samples[static_cast<size_t>(i)] = static_cast<double>(i) / (ex.samples - 1);
+  }
+  if (progress.iteration) {
+    problem.on_iteration = [&progress, index](int iteration, double error) {
+      progress.iteration(index, iteration, error);
+    };
   }
   out.bvp = spec.solver->solve(problem);
   if (!out.bvp.trajectory.empty()) {
@@ -184,14 +189,13 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
   return doc;
 }
 
-json run_experiment(Experiment& ex, const std::function<void(size_t, const RunOutcome&)>& progress,
-                    bool* all_converged) {
+json run_experiment(Experiment& ex, const Progress& progress, bool* all_converged) {
   std::vector<RunOutcome> outcomes;
   bool converged = true;
   for (size_t i = 0; i < ex.runs.size(); ++i) {
-    outcomes.push_back(run_one(ex, i));
+    outcomes.push_back(run_one(ex, i, progress));
     converged = converged && outcomes.back().bvp.status == SolveStatus::kConverged;
-    if (progress) progress(i, outcomes.back());
+    if (progress.run_done) progress.run_done(i, outcomes.back());
   }
   if (all_converged != nullptr) *all_converged = converged;
   return result_document(ex, outcomes);

@@ -45,16 +45,21 @@ struct RunOutcome {
   Eigen::MatrixXd task;  ///< task point at each sample
 };
 
+/// Reports progress: after each solver iteration of a run, and after each run.
+struct Progress {
+  std::function<void(size_t run, int iteration, double boundary_error)> iteration;
+  std::function<void(size_t run, const RunOutcome&)> run_done;
+};
+
 /// Runs one entry of experiment.runs and computes its measures.
-RunOutcome run_one(Experiment& experiment, size_t index);
+RunOutcome run_one(Experiment& experiment, size_t index, const Progress& progress = {});
 
 /// The result document (config, code version, machine, time, runs).
 nlohmann::json result_document(const Experiment& experiment,
                                const std::vector<RunOutcome>& outcomes);
 
-/// Runs every entry, calling `progress` after each; returns the result document.
-nlohmann::json run_experiment(Experiment& experiment,
-                              const std::function<void(size_t, const RunOutcome&)>& progress,
+/// Runs every entry in order; returns the result document.
+nlohmann::json run_experiment(Experiment& experiment, const Progress& progress,
                               bool* all_converged);
 
 }  // namespace geo

@@ -54,7 +54,7 @@ bool write_atomically(const std::filesystem::path& path, const std::string& text
   return true;
 }
 
-int run_command(const std::string& config_path, std::string out_path, bool quiet) {
+int run_command(const std::string& config_path, std::string out_path, bool quiet, bool verbose) {
   std::ifstream in(config_path);
   if (!in) return invalid(config_path + ": cannot open the config file");
   std::stringstream text;
@@ -69,7 +69,8 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
   if (out_path.empty()) out_path = "results/" + experiment.name + ".json";
 
   const size_t total = experiment.runs.size();
-  auto progress = [&](size_t i, const geo::RunOutcome& o) {
+  geo::Progress progress;
+  progress.run_done = [&](size_t i, const geo::RunOutcome& o) {
     if (quiet) return;
     std::ostringstream line;
     line << "[" << i + 1 << "/" << total << "] " << o.label << ": " << geo::ToString(o.bvp.status)
@@ -77,6 +78,12 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
          << o.bvp.rhs_evaluations << " rhs evaluations; " << o.bvp.message;
     std::cerr << line.str() << "\n";
   };
+  if (verbose && !quiet) {
+    progress.iteration = [&](size_t i, int iteration, double error) {
+      std::cerr << "[" << i + 1 << "/" << total << "] " << experiment.runs[i].label
+                << ": iteration " << iteration << ", boundary error " << error << "\n";
+    };
+  }
   if (!quiet) std::cerr << "experiment " << experiment.name << ": " << total << " run(s)\n";
   bool all_converged = false;
   const nlohmann::json result = geo::run_experiment(experiment, progress, &all_converged);
@@ -106,11 +113,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string config_path, out_path;
-  bool quiet = false;
+  bool quiet = false, verbose = false;
   CLI::App* run = app.add_subcommand("run", "run an experiment config and write its result JSON");
   run->add_option("config", config_path, "experiment config (JSON)")->required();
   run->add_option("--out,-o", out_path, "result file (default results/<name>.json)");
   run->add_flag("--quiet,-q", quiet, "no progress lines on stderr");
+  run->add_flag("--verbose,-v", verbose, "also a progress line per solver iteration");
 
   CLI::App* list =
       app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
@@ -122,7 +130,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return invalid(e.what());
   }
-  if (run->parsed()) return run_command(config_path, out_path, quiet);
+  if (run->parsed()) return run_command(config_path, out_path, quiet, verbose);
   if (list->parsed()) {
     list_registry(geo::robot_registry(), "robot models");
     list_registry(geo::metric_registry(), "metrics");

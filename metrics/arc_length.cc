@@ -1,6 +1,7 @@
 #include "metrics/arc_length.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 namespace geo {
 
@@ -10,6 +11,8 @@ constexpr int bound(int size, int max) { return size == Eigen::Dynamic ? max : s
 
 /// The pullback geodesic spray for a task map with m outputs and n joints, at compile-time
 /// sizes when known (M = N = 3 for the paper's arm) so that Eigen unrolls the small products.
+/// When J is square, G a = −Jᵀ h is equivalent to J a = −h, which is solved directly: its
+/// condition number is that of J, not of JᵀJ, the square of it.
 template <int M, int N>
 struct Pullback {
   using VecN = Eigen::Matrix<double, N, 1, 0, bound(N, kMaxDof), 1>;
@@ -17,40 +20,73 @@ struct Pullback {
   using VecM = Eigen::Matrix<double, M, 1, 0, bound(M, kMaxTask), 1>;
   using MatMN = Eigen::Matrix<double, M, N, 0, bound(M, kMaxTask), bound(N, kMaxDof)>;
 
-  int n;
+  int n = 0;
+  bool square = false;
   MatMN J, J_dot;  // J̇ = Σ_k v_k ∂_k J
   std::array<MatMN, bound(N, kMaxDof)> dJ;
   VecN v, a;
-  VecM h;  // J̇ v
+  VecM h;           // J̇ v
+  VecM task_accel;  // J a + h: zero when J is square, kept otherwise
   Eigen::LLT<MatN> llt;
+  Eigen::PartialPivLU<MatN> lu;
 
-  /// Loads the jet and velocity, factors G = JᵀJ and solves G a = −Jᵀ h. False if G is singular.
+  /// Small fixed sizes get the exact 1-norm reciprocal condition number of G from its
+  /// closed-form inverse; others Eigen's LLT estimate of the same quantity.
+  static constexpr bool kClosedFormRcond = N != Eigen::Dynamic && N <= 4;
+
+  /// Loads the jet and velocity, tests G = JᵀJ for singularity and solves G a = −Jᵀ h.
+  /// False if G is singular.
   bool solve(const TaskJet& jet, VecIn v_in, double singular_rcond) {
     n = static_cast<int>(v_in.size());
     J = jet.J;
     v = v_in;
+    square = J.rows() == J.cols();
     J_dot.setZero(J.rows(), n);
     for (int k = 0; k < n; ++k) {
       dJ[k] = jet.dJ[k];
       J_dot += v[k] * dJ[k];
     }
     h.noalias() = J_dot * v;
-    llt.compute(J.transpose() * J);
-    if (llt.info() != Eigen::Success || !(llt.rcond() >= singular_rcond)) return false;
-    a = -llt.solve(J.transpose() * h);
+    const MatN G = J.transpose() * J;
+    if (!square || !kClosedFormRcond) {
+      llt.compute(G);
+      if (llt.info() != Eigen::Success) return false;
+    }
+    double rcond;
+    if constexpr (kClosedFormRcond) {
+      const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
+      rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
+    } else {
+      rcond = llt.rcond();
+    }
+    if (!(rcond >= singular_rcond)) return false;
+    if (square) {
+      lu.compute(J);
+      a = -lu.solve(h);
+      task_accel.setZero(J.rows());
+    } else {
+      a = -llt.solve(J.transpose() * h);
+      task_accel.noalias() = J * a + h;
+    }
     return true;
   }
 
-  /// δa for one direction (δq, δv), after solve():
-  ///   G δa = −δJᵀ (J a + h) − Jᵀ (δJ a + T δq + 2 J̇ δv),  δJ = Σ_k δq_k ∂_k J.
-  template <class In, class Out>
-  void tangent(const TaskMat& T, const VecM& task_accel, const In& dq, const In& dv, Out&& da) const {
+  /// δa for one direction (δq, δv), after solve(): differentiating G a = −Jᵀ h,
+  ///   G δa = −δJᵀ (J a + h) − Jᵀ (δJ a + T δq + 2 J̇ δv),  δJ = Σ_k δq_k ∂_k J,
+  /// which for square J is J δa = −(δJ a + T δq + 2 J̇ δv).
+  void tangent(const MatMN& T, const VecN& dq, const VecN& dv, VecN& da) const {
     MatMN dJ_dir = dq[0] * dJ[0];
     for (int k = 1; k < n; ++k) dJ_dir += dq[k] * dJ[k];
-    const VecM dh = T * dq + 2.0 * (J_dot * dv);
-    VecN rhs = -(dJ_dir.transpose() * task_accel);
-    rhs.noalias() -= J.transpose() * (dJ_dir * a + dh);
-    da = llt.solve(rhs);
+    VecM task_rhs = T * dq;
+    task_rhs.noalias() += 2.0 * (J_dot * dv);
+    task_rhs.noalias() += dJ_dir * a;
+    if (square) {
+      da = -lu.solve(task_rhs);
+    } else {
+      VecN rhs = -(dJ_dir.transpose() * task_accel);
+      rhs.noalias() -= J.transpose() * task_rhs;
+      da = llt.solve(rhs);
+    }
   }
 };
 
@@ -68,14 +104,19 @@ template <int M, int N>
 bool pullback_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn dq, MatIn dv,
                       VecOut a, MatOut da) {
   TaskJet jet;
-  task.evaluate(q, jet);
+  TaskMat T_dynamic;
+  task.evaluate_with_third(q, v, jet, T_dynamic);
   Pullback<M, N> p;
   if (!p.solve(jet, v, rcond)) return false;
-  TaskMat T;
-  task.third_derivative_vv(q, v, T);
-  using VecM = typename Pullback<M, N>::VecM;
-  const VecM task_accel = p.J * p.a + p.h;  // zero when J is square and invertible
-  for (Eigen::Index c = 0; c < dq.cols(); ++c) p.tangent(T, task_accel, dq.col(c), dv.col(c), da.col(c));
+  using P = Pullback<M, N>;
+  const typename P::MatMN T = T_dynamic;
+  typename P::VecN dq_c, dv_c, da_c;
+  for (Eigen::Index c = 0; c < dq.cols(); ++c) {
+    dq_c = dq.col(c);
+    dv_c = dv.col(c);
+    p.tangent(T, dq_c, dv_c, da_c);
+    da.col(c) = da_c;
+  }
   a = p.a;
   return true;
 }
@@ -115,8 +156,8 @@ bool ArcLengthMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
 bool ArcLengthMetric::acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
                                            MatOut da) const {
   return is_3x3(task_) ? pullback_tangent<3, 3>(task_, singular_rcond(), q, v, dq, dv, a, da)
-                       : pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>(
-                             task_, singular_rcond(), q, v, dq, dv, a, da);
+                       : pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>(task_, singular_rcond(),
+                                                                          q, v, dq, dv, a, da);
 }
 
 }  // namespace geo

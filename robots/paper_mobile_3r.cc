@@ -60,8 +60,19 @@ void PaperMobile3r::to_world(TaskMat& M) const {
   if (rotated_) M = world_R_platform_ * M;
 }
 
-void PaperMobile3r::evaluate(VecIn q, TaskJet& jet) const {
+void PaperMobile3r::evaluate(VecIn q, TaskJet& jet) const { fill_jet(Trig(q), jet); }
+
+void PaperMobile3r::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
+  fill_third(Trig(q), v, T);
+}
+
+void PaperMobile3r::evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
   const Trig t(q);
+  fill_jet(t, jet);
+  fill_third(t, v, T);
+}
+
+void PaperMobile3r::fill_jet(const Trig& t, TaskJet& jet) const {
   jet.p = shoulder() + world_R_platform_ * partial(t, 0, 0, 0);
   jet.J.resize(3, 3);
   jet.J << partial(t, 1, 0, 0), partial(t, 0, 1, 0), partial(t, 0, 0, 1);
@@ -79,25 +90,26 @@ void PaperMobile3r::evaluate(VecIn q, TaskJet& jet) const {
   for (int k = 0; k < 3; ++k) to_world(jet.dJ[k]);
 }
 
-void PaperMobile3r::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
-  const Trig t(q);
-  // The ten distinct third partials, indexed by (a1, a2) with a3 = 3 − a1 − a2.
+void PaperMobile3r::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
+  // The ten distinct third partials D[a1][a2] = ∂^a1_θ1 ∂^a2_θ2 ∂^(3−a1−a2)_θ3 f, and
+  // T(:, k) = Σ_ij v_i v_j ∂_k ∂_i ∂_j f.
   Eigen::Vector3d D[4][4];
   for (int a1 = 0; a1 <= 3; ++a1) {
     for (int a2 = 0; a1 + a2 <= 3; ++a2) D[a1][a2] = partial(t, a1, a2, 3 - a1 - a2);
   }
-  T.setZero(3, 3);
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) {
-        int a[3] = {0, 0, 0};
-        ++a[k];
-        ++a[i];
-        ++a[j];
-        T.col(k) += (v[i] * v[j]) * D[a[0]][a[1]];
-      }
-    }
-  }
+  const double v0 = v[0], v1 = v[1], v2 = v[2];
+  const double w00 = v0 * v0, w11 = v1 * v1, w22 = v2 * v2;
+  const double w01 = 2.0 * v0 * v1, w02 = 2.0 * v0 * v2, w12 = 2.0 * v1 * v2;
+  // Σ_{i<=j} w_ij D(e_k + e_i + e_j), the off-diagonal weights doubled.
+  const auto column = [&](int k) {
+    const int b1 = k == 0, b2 = k == 1;  // e_k's contribution to (a1, a2)
+    return Eigen::Vector3d(w00 * D[b1 + 2][b2] + w11 * D[b1][b2 + 2] + w22 * D[b1][b2] +
+                           w01 * D[b1 + 1][b2 + 1] + w02 * D[b1 + 1][b2] +
+                           w12 * D[b1][b2 + 1]);
+  };
+  Eigen::Matrix3d sum;
+  sum << column(0), column(1), column(2);
+  T = sum;
   to_world(T);
 }
 

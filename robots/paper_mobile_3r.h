@@ -43,11 +43,14 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
   int task_dim() const override { return 3; }
   void evaluate(VecIn q, TaskJet& jet) const override;
   void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
+  void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override;
 
  private:
   struct Trig;
   /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), platform frame.
   Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
+  void fill_jet(const Trig& trig, TaskJet& jet) const;
+  void fill_third(const Trig& trig, VecIn v, TaskMat& T) const;
   /// Rotates platform-frame columns into the world frame (a no-op when φ = 0).
   void to_world(TaskMat& M) const;
 

@@ -29,6 +29,11 @@ class TaskMap {
   /// Third derivative contracted twice with v: column k of T is ∂_k Σ_ij (∂²f/∂q_i∂q_j) v_i v_j.
   /// The variational equations of pullback geodesics need it.
   virtual void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const = 0;
+  /// evaluate() and third_derivative_vv() together; models override it to share work.
+  virtual void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
+    evaluate(q, jet);
+    third_derivative_vv(q, v, T);
+  }
 };
 
 /// Outcome of inverse kinematics; `message` explains a failure (e.g. distance and reach).

@@ -7,3 +7,5 @@ bash scripts/setup.sh
 mkdir -p results
 build/geo_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
   --benchmark_out=results/bench.json --benchmark_out_format=json "$@"
+python3 scripts/bench_table.py results/bench.json results/BENCHMARKS.md
+echo "wrote results/bench.json and results/BENCHMARKS.md"

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@ struct BvpProblem {
   Eigen::VectorXd q_start, q_goal;
   /// Times at which the solution is reported in BvpResult::trajectory; empty for none.
   std::vector<double> t_samples;
+  /// Called after each iteration with its number and the boundary error reached (optional;
+  /// for progress reports on long solves).
+  std::function<void(int iteration, double boundary_error)> on_iteration;
 };
 
 /// A sampled trajectory; row i of each matrix is the value at t[i].

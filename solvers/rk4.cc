@@ -24,6 +24,11 @@ std::unique_ptr<Integrator> Rk4::from_params(Params& params) {
 IntegrationResult Rk4::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                                  OdeObserver* observer) {
   IntegrationResult result;
+  if (steps_ < 1 || t_out.size() < 2 || !(t_out.back() > t_out.front())) {
+    result.status = IntegrationStatus::kStepFailed;
+    result.message = "rk4 needs steps >= 1 and at least two increasing output times";
+    return result;
+  }
   const Eigen::Index n = ode.dimension();
   if (k1_.size() != n) {
     for (Eigen::VectorXd* v :

@@ -1,5 +1,6 @@
 #include "solvers/shooting.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -24,8 +25,8 @@ class Shooter {
         y_plain_(plain_.dimension()) {}
 
   /// R = q(1; v0) − q_goal and, when `jacobian` is given, ∂R/∂v0 = Sq(1).
-  /// On failure, returns the status and sets `message`.
-  SolveStatus shoot(VecIn v0, Vec& residual, Mat* jacobian) {
+  /// False when the integration failed; `failure` and `message` then say how.
+  bool shoot(VecIn v0, Vec& residual, Mat* jacobian) {
     GeodesicOde& ode = jacobian != nullptr ? sensitive_ : plain_;
     Eigen::VectorXd& y = jacobian != nullptr ? y_sensitive_ : y_plain_;
     ode.clear_singularity();
@@ -39,39 +40,41 @@ class Shooter {
         msg << "metric singular at t = " << ode.singular_t() << ", q = ("
             << ode.singular_q().transpose() << ")";
         message = msg.str();
-        return SolveStatus::kSingularMetric;
+        failure = SolveStatus::kSingularMetric;
+        return false;
       }
       message = r.message;
-      return SolveStatus::kIntegrationFailed;
+      failure = SolveStatus::kIntegrationFailed;
+      return false;
     }
     residual = y.head(n_) - problem_.q_goal;
     if (jacobian != nullptr) {
       *jacobian = Eigen::Map<const Eigen::MatrixXd>(y.data() + 2 * n_, n_, n_);
     }
-    return SolveStatus::kConverged;
+    return true;
   }
 
   /// Central-difference ∂R/∂v0, step √ε-scaled (truncation O(h²) balances round-off at ε^(2/3)).
-  SolveStatus shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
-    SolveStatus s = shoot(v0, residual, nullptr);
-    if (s != SolveStatus::kConverged) return s;
+  bool shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
+    if (!shoot(v0, residual, nullptr)) return false;
     jacobian.resize(n_, n_);
     Vec v = v0, r_plus(n_), r_minus(n_);
     for (int j = 0; j < n_; ++j) {
       const double h =
           std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(v0[j]));
       v[j] = v0[j] + h;
-      if ((s = shoot(v, r_plus, nullptr)) != SolveStatus::kConverged) return s;
+      if (!shoot(v, r_plus, nullptr)) return false;
       v[j] = v0[j] - h;
-      if ((s = shoot(v, r_minus, nullptr)) != SolveStatus::kConverged) return s;
+      if (!shoot(v, r_minus, nullptr)) return false;
       v[j] = v0[j];
       jacobian.col(j) = (r_plus - r_minus) / (2.0 * h);
     }
-    return SolveStatus::kConverged;
+    return true;
   }
 
   /// Samples the geodesic from (q_start, v0) at problem.t_samples, with the exact jerk.
-  SolveStatus sample(VecIn v0, Trajectory& out) {
+  /// On failure `out` is left empty and `message` says why.
+  bool sample(VecIn v0, Trajectory& out) {
     class Sampler final : public OdeObserver {
      public:
       Sampler(const Metric& metric, int n, Trajectory& traj)
@@ -107,13 +110,13 @@ class Shooter {
       out = Trajectory{};
       message += "; the trajectory could not be sampled (" +
                  (r.ok() ? std::string("singular metric") : r.message) + ")";
-      return plain_.hit_singularity() || !sampler.ok() ? SolveStatus::kSingularMetric
-                                                       : SolveStatus::kIntegrationFailed;
+      return false;
     }
-    return SolveStatus::kConverged;
+    return true;
   }
 
   long rhs_evaluations = 0;
+  SolveStatus failure = SolveStatus::kNotRun;
   std::string message;
 
  private:
@@ -133,6 +136,54 @@ std::string brief(const char* what, int iterations, double error) {
 
 }  // namespace
 
+bool ShootingOptions::IsValid(int dof, std::string* error) const {
+  std::ostringstream msg;
+  if (!(tol > 0.0)) {
+    msg << "tol: expected a positive number, got " << tol;
+  } else if (max_iterations < 0) {
+    msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
+  } else if (!(min_step > 0.0 && min_step < 1.0)) {
+    msg << "min_step: expected a value in (0, 1), got " << min_step;
+  } else if (initial_velocity &&
+             (initial_velocity->size() != dof || !initial_velocity->allFinite())) {
+    msg << "initial_velocity: expected " << dof << " finite values, got "
+        << initial_velocity->size();
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = msg.str();
+  return false;
+}
+
+namespace {
+
+/// Checks what solve() relies on; the message names the broken rule.
+bool valid_problem(const BvpProblem& problem, std::string* error) {
+  if (problem.metric == nullptr) {
+    *error = "problem.metric: no metric given";
+    return false;
+  }
+  const Eigen::Index n = problem.metric->dimension();
+  std::ostringstream msg;
+  if (problem.q_start.size() != n || problem.q_goal.size() != n) {
+    msg << "q_start, q_goal: expected " << n << " values each, got " << problem.q_start.size()
+        << " and " << problem.q_goal.size();
+  } else if (!problem.q_start.allFinite() || !problem.q_goal.allFinite()) {
+    msg << "q_start, q_goal: expected finite values";
+  } else if (!problem.t_samples.empty() &&
+             (problem.t_samples.size() < 2 || problem.t_samples.front() != 0.0 ||
+              problem.t_samples.back() != 1.0 ||
+              !std::is_sorted(problem.t_samples.begin(), problem.t_samples.end()))) {
+    msg << "t_samples: expected at least two increasing times from 0 to 1";
+  } else {
+    return true;
+  }
+  *error = msg.str();
+  return false;
+}
+
+}  // namespace
+
 Shooting::Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator)
     : options_(options), integrator_(std::move(integrator)) {}
 
@@ -146,14 +197,24 @@ std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
                    ? ShootingOptions::Jacobian::kVariational
                    : ShootingOptions::Jacobian::kFiniteDifference;
   o.min_step = params.positive("min_step", o.min_step);
-  if (o.min_step >= 1.0) throw ConfigError(params.field("min_step"), "expected a value below 1");
   if (params.has("initial_velocity")) o.initial_velocity = params.vector("initial_velocity", dof);
+  std::string error;
+  if (!o.IsValid(dof, &error)) {
+    const size_t colon = error.find(':');
+    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
+  }
   return std::make_unique<Shooting>(o, std::move(integrator));
 }
 
 BvpResult Shooting::solve(const BvpProblem& problem) {
   const auto started = std::chrono::steady_clock::now();
   BvpResult result;
+  std::string error;
+  if (!valid_problem(problem, &error) || !options_.IsValid(problem.metric->dimension(), &error)) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = error;
+    return result;
+  }
   const int n = problem.metric->dimension();
   Shooter shooter(problem, *integrator_);
   Vec v = options_.initial_velocity ? Vec(*options_.initial_velocity)
@@ -173,13 +234,13 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
 
   Vec R(n), R_trial(n), v_trial(n), delta(n);
   Mat J(n, n), J_trial(n, n);
-  SolveStatus status = evaluate(v, R, J);
-  if (status != SolveStatus::kConverged) {
-    finish(status, shooter.message + " (initial guess)");
+  if (!evaluate(v, R, J)) {
+    finish(shooter.failure, shooter.message + " (initial guess)");
     return result;
   }
   for (;;) {
     result.boundary_error = R.cwiseAbs().maxCoeff();
+    if (problem.on_iteration) problem.on_iteration(result.iterations, result.boundary_error);
     if (result.boundary_error <= options_.tol) {
       finish(SolveStatus::kConverged, brief("converged", result.iterations, result.boundary_error));
       break;
@@ -189,11 +250,14 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
              brief("iteration cap reached", result.iterations, result.boundary_error));
       break;
     }
+    // Below this the Newton step is mostly round-off: R(v0) has lost rank.
+    constexpr double kSingularJacobianRcond = 1e-14;
     Eigen::PartialPivLU<Mat> lu(J);
-    if (!(lu.rcond() > 1e-14)) {
+    if (!(lu.rcond() > kSingularJacobianRcond)) {
       std::ostringstream msg;
       msg << "shooting Jacobian ∂q(1)/∂q̇(0) is singular (rcond " << lu.rcond() << ") after "
-          << result.iterations << " iterations: q(1) has a conjugate point";
+          << result.iterations
+          << " iterations (q_goal is conjugate to q_start along this geodesic)";
       finish(SolveStatus::kSingularJacobian, msg.str());
       break;
     }
@@ -205,10 +269,9 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     std::string last_failure;
     for (;;) {
       v_trial = v + lambda * delta;
-      status = evaluate(v_trial, R_trial, J_trial);
-      if (status == SolveStatus::kConverged && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm)
-        break;
-      if (status != SolveStatus::kConverged) last_failure = shooter.message;
+      const bool integrated = evaluate(v_trial, R_trial, J_trial);
+      if (integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm) break;
+      if (!integrated) last_failure = shooter.message;
       lambda *= 0.5;
       if (lambda < options_.min_step) break;
     }
@@ -224,9 +287,8 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   }
   if (!problem.t_samples.empty()) {
     shooter.message = result.message;
-    if (shooter.sample(result.initial_velocity, result.trajectory) != SolveStatus::kConverged) {
+    if (!shooter.sample(result.initial_velocity, result.trajectory))
       result.message = shooter.message;
-    }
   }
   return result;
 }

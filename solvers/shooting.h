@@ -19,6 +19,9 @@ struct ShootingOptions {
   double min_step = 1e-6;  ///< the backtracking line search gives up below this step fraction
   /// q̇(0) to start from; the joint-space line q_goal − q_start when absent.
   std::optional<Eigen::VectorXd> initial_velocity;
+
+  /// True when every option is in range; otherwise false with `error` naming the option.
+  bool IsValid(int dof, std::string* error) const;
 };
 
 /// Single shooting on the initial velocity: Newton's method on R(v0) = q(1; v0) − q_goal with a

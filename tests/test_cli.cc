@@ -238,7 +238,9 @@ const BadInput kBadInputs[] = {
      "",
      [](std::string t) { return t.substr(0, t.size() / 2); }},
     {"nan_literal", set("/robot/d", kLiteralMarker), {"malformed JSON"}, "NaN"},
-    {"root_not_object", [](json& c) { c = json::array(); }, {"config.json: expected an object, got array"}},
+    {"root_not_object",
+     [](json& c) { c = json::array(); },
+     {"config.json: expected an object, got array"}},
 
     // Unknown names: the message lists the valid ones.
     {"unknown_robot_model",
@@ -337,7 +339,7 @@ const BadInput kBadInputs[] = {
      {"runs[0].bvp.max_iterations: expected an integer in [0, "}},
     {"min_step_not_below_one",
      set("/runs/0/bvp/min_step", 1.0),
-     {"runs[0].bvp.min_step: expected a value below 1"}},
+     {"runs[0].bvp.min_step: expected a value in (0, 1), got 1"}},
     {"zero_link_length", set("/robot/l2", 0.0), {"robot.l2: expected a positive number, got 0"}},
     {"negative_singular_rcond",
      set("/metric/singular_rcond", -1.0),
