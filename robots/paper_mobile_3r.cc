@@ -25,7 +25,8 @@ struct PaperMobile3r::Trig {
 PaperMobile3r::PaperMobile3r(const PaperMobile3rParams& params)
     : params_(params),
       world_R_platform_(
-          Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()) {}
+          Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+      rotated_(params.phi != 0.0) {}
 
 std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
   PaperMobile3rParams p;

@@ -56,7 +56,7 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
 
   PaperMobile3rParams params_;
   Eigen::Matrix3d world_R_platform_;
-  bool rotated_;
+  bool rotated_;  // φ ≠ 0: platform-frame derivatives need rotating
 };
 
 }  // namespace geo
