@@ -2,11 +2,16 @@
 add_executable(geo_tests
   test_metrics.cc
   test_integrators.cc
-  test_shooting.cc
-  test_allocation.cc)
+  test_shooting.cc)
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(geo_tests)
+
+# The hot loops do not allocate. This binary replaces the global allocator with a counting
+# one, so it is kept apart from the other tests.
+add_executable(geo_alloc_tests test_allocation.cc)
+target_link_libraries(geo_alloc_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
+gtest_discover_tests(geo_alloc_tests)
 
 # The command line, run as a user would: exit codes, messages, files written or not.
 add_executable(geo_cli_tests test_cli.cc)

@@ -1,1 +1,353 @@
+// The hot paths (geodesic right-hand sides, RK4 steps, Newton iterations) must not touch the
+// heap (style.md §3). This file replaces the global allocation functions with counting ones.
+//
+// Two entry points are counted: every form of operator new, and the C allocator. Eigen's
+// dynamic matrices allocate through std::malloc, not operator new, so counting only operator
+// new would miss them; malloc, calloc, realloc and the aligned forms are therefore interposed
+// too (glibc exports its own implementations as __libc_*, to which these forward). The
+// replacements are program-wide, as C++ and the dynamic linker require; they count only while a
+// Counting scope is open, and the positive controls below show that both routes are seen.
 #include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "metrics/arc_length.h"
+#include "metrics/christoffel.h"
+#include "solvers/geodesic_ode.h"
+#include "solvers/rk4.h"
+#include "solvers/shooting.h"
+#include "test_support.h"
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* ptr, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* ptr);
+}
+
+namespace {
+
+// Plain globals: the tests are single-threaded, and an atomic or thread_local here could
+// itself allocate or need initialisation before the first allocation of the program.
+bool g_counting = false;
+long g_allocations = 0;
+
+inline void note_allocation() {
+  if (g_counting) ++g_allocations;
+}
+
+void* allocate(std::size_t size) {
+  note_allocation();
+  if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
+  note_allocation();
+  if (void* p = __libc_memalign(static_cast<std::size_t>(alignment), size == 0 ? 1 : size)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
+// The C allocator.
+extern "C" void* malloc(std::size_t size) noexcept {
+  note_allocation();
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) noexcept {
+  note_allocation();
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* ptr, std::size_t size) noexcept {
+  note_allocation();
+  return __libc_realloc(ptr, size);
+}
+extern "C" void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  note_allocation();
+  return __libc_memalign(alignment, size);
+}
+extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  note_allocation();
+  return __libc_memalign(alignment, size);
+}
+extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  note_allocation();
+  if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+extern "C" void free(void* ptr) noexcept { __libc_free(ptr); }
+
+// Every replaceable form of operator new and delete.
+void* operator new(std::size_t size) { return allocate(size); }
+void* operator new[](std::size_t size) { return allocate(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  note_allocation();
+  return __libc_malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  note_allocation();
+  return __libc_malloc(size == 0 ? 1 : size);
+}
+void* operator new(std::size_t size, std::align_val_t alignment) {
+  return allocate_aligned(size, alignment);
+}
+void* operator new[](std::size_t size, std::align_val_t alignment) {
+  return allocate_aligned(size, alignment);
+}
+void* operator new(std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
+  note_allocation();
+  return __libc_memalign(static_cast<std::size_t>(alignment), size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
+  note_allocation();
+  return __libc_memalign(static_cast<std::size_t>(alignment), size == 0 ? 1 : size);
+}
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { __libc_free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { __libc_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  __libc_free(p);
+}
+
+namespace geo {
+namespace {
+
+using tests::kP1;
+using tests::kP2;
+using tests::PaperCase;
+
+/// Counts the heap allocations made while it is alive (not reentrant). Keep gtest assertions
+/// outside the scope: their messages allocate.
+class Counting {
+ public:
+  Counting() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~Counting() { g_counting = false; }
+  long stop() {
+    g_counting = false;
+    return g_allocations;
+  }
+};
+
+/// Keeps a pointer observable so that the compiler cannot elide an allocation.
+void* volatile g_sink = nullptr;
+
+TEST(Allocation, CounterSeesOperatorNewAndMalloc) {
+  long via_new = 0, via_eigen = 0, via_malloc = 0, none = 0;
+  {
+    Counting counting;
+    int* p = new int(3);
+    g_sink = p;
+    via_new = counting.stop();
+    delete p;
+  }
+  {
+    Counting counting;
+    Eigen::VectorXd x(7);  // Eigen's dynamic storage: std::malloc
+    g_sink = x.data();
+    via_eigen = counting.stop();
+  }
+  {
+    Counting counting;
+    void* p = std::malloc(24);
+    g_sink = p;
+    via_malloc = counting.stop();
+    std::free(p);
+  }
+  {
+    Counting counting;
+    Vec x(7);  // bounded, on the stack
+    g_sink = x.data();
+    none = counting.stop();
+  }
+  EXPECT_EQ(via_new, 1);
+  EXPECT_EQ(via_eigen, 1);
+  EXPECT_EQ(via_malloc, 1);
+  EXPECT_EQ(none, 0);
+}
+
+/// Inputs of the paper's case, allocated before any counting starts.
+struct SprayInputs {
+  PaperCase c;
+  Eigen::VectorXd q = c.ik(kP1, "up");
+  Eigen::VectorXd v = c.ik(kP2, "up") - q;
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(3);
+  Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3);
+  Eigen::MatrixXd da = Eigen::MatrixXd::Zero(3, 3), G = Eigen::MatrixXd::Zero(3, 3);
+  MatArray dG, gamma;
+};
+
+TEST(Allocation, MetricHotPathsDoNotAllocate) {
+  SprayInputs in;
+  ASSERT_EQ(in.q.size(), 3);
+  bool ok = true;
+  long tensor = 0, accel = 0, tangent = 0, generic = 0, second_kind = 0;
+  {
+    Counting counting;
+    for (int i = 0; i < 10; ++i) {
+      in.c.metric.tensor(in.q, in.G);
+      in.c.metric.tensor_derivatives(in.q, in.G, in.dG);
+    }
+    tensor = counting.stop();
+  }
+  {
+    Counting counting;
+    for (int i = 0; i < 10; ++i) ok = in.c.metric.acceleration(in.q, in.v, in.a) && ok;
+    accel = counting.stop();
+  }
+  {
+    Counting counting;
+    for (int i = 0; i < 10; ++i) {
+      ok = in.c.metric.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da) && ok;
+    }
+    tangent = counting.stop();
+  }
+  {
+    Counting counting;
+    for (int i = 0; i < 10; ++i) ok = christoffel_acceleration(in.c.metric, in.q, in.v, in.a) && ok;
+    generic = counting.stop();
+  }
+  {
+    Counting counting;
+    for (int i = 0; i < 10; ++i) ok = christoffel_second_kind(in.c.metric, in.q, in.gamma) && ok;
+    second_kind = counting.stop();
+  }
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(tensor, 0) << "tensor / tensor_derivatives";
+  EXPECT_EQ(accel, 0) << "ArcLengthMetric::acceleration";
+  EXPECT_EQ(tangent, 0) << "ArcLengthMetric::acceleration_tangent";
+  EXPECT_EQ(generic, 0) << "christoffel_acceleration";
+  EXPECT_EQ(second_kind, 0) << "christoffel_second_kind";
+}
+
+TEST(Allocation, GeneralTaskMapPathDoesNotAllocate) {
+  // A 3 × 2 task map takes the metric's dynamically sized (bounded) code path.
+  const PaperMobile3r arm{PaperMobile3rParams{}};
+  const tests::FixedElbow sphere(arm, 0.8);
+  const ArcLengthMetric metric(sphere);
+  const Eigen::VectorXd q = Eigen::Vector2d(0.3, 0.4), v = Eigen::Vector2d(0.2, -0.1);
+  Eigen::VectorXd a(2);
+  Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(2, 2), dv = Eigen::MatrixXd::Identity(2, 2), da(2, 2);
+  bool ok = true;
+  long count = 0;
+  {
+    Counting counting;
+    ok = metric.acceleration(q, v, a) && ok;
+    ok = metric.acceleration_tangent(q, v, dq, dv, a, da) && ok;
+    ok = christoffel_acceleration(metric, q, v, a) && ok;
+    count = counting.stop();
+  }
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(count, 0);
+}
+
+/// Copies each output into preallocated storage.
+class Store final : public OdeObserver {
+ public:
+  explicit Store(Eigen::MatrixXd& rows) : rows_(rows) {}
+  void at(int index, double, VecIn y, VecIn) override { rows_.row(index) = y.transpose(); }
+
+ private:
+  Eigen::MatrixXd& rows_;
+};
+
+TEST(Allocation, Rk4GeodesicIntegrationDoesNotAllocateAfterWarmUp) {
+  const PaperCase c;
+  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
+  for (bool sensitivities : {true, false}) {
+    SCOPED_TRACE(sensitivities ? "with sensitivities" : "plain");
+    GeodesicOde ode(c.metric, sensitivities);
+    Rk4 rk4(400);
+    Eigen::VectorXd y(ode.dimension());
+    const double ends[2] = {0.0, 1.0};
+    // Output at nodes and between them (Hermite dense output), into preallocated rows.
+    const std::vector<double> t_out{0.0, 0.1, 0.33333, 0.5, 0.9876, 1.0};
+    Eigen::MatrixXd rows(static_cast<Eigen::Index>(t_out.size()), ode.dimension());
+    Store store(rows);
+    bool ok = false;
+
+    long count_warm_up = 0, count = 0, count_observed = 0;
+    {
+      Counting counting;  // the first call sizes the workspace: the counter must see that
+      ode.initial_state(q0, v0, y);
+      ok = rk4.integrate(ode, ends, y, nullptr).ok();
+      count_warm_up = counting.stop();
+    }
+    ASSERT_TRUE(ok);
+    IntegrationResult r, r_observed;
+    {
+      Counting counting;
+      ode.initial_state(q0, v0, y);
+      r = rk4.integrate(ode, ends, y, nullptr);
+      count = counting.stop();
+    }
+    {
+      Counting counting;
+      ode.initial_state(q0, v0, y);
+      r_observed = rk4.integrate(ode, t_out, y, &store);
+      count_observed = counting.stop();
+    }
+    EXPECT_TRUE(r.ok()) << r.message;
+    EXPECT_TRUE(r_observed.ok()) << r_observed.message;
+    EXPECT_EQ(r.steps, 400);
+    EXPECT_GT(count_warm_up, 0);
+    EXPECT_EQ(count, 0);
+    EXPECT_EQ(count_observed, 0);
+  }
+}
+
+TEST(Allocation, NewtonIterationsDoNotAllocate) {
+  // A solve sets up its workspace and writes a message once; if the Newton iterations (each a
+  // variational shot, an LU solve and a line search) allocate nothing, the allocation count of
+  // a whole solve does not depend on how many iterations it runs.
+  const PaperCase c;
+  const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+  std::vector<long> counts;
+  for (int iterations = 1; iterations <= 3; ++iterations) {
+    ShootingOptions o;
+    o.tol = 1e-300;  // never met: every solve stops at the cap
+    o.max_iterations = iterations;
+    Shooting shooting(o, std::make_unique<Rk4>(400));
+    BvpResult r;
+    long count = 0;
+    {
+      Counting counting;
+      r = shooting.solve(problem);
+      count = counting.stop();
+    }
+    ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
+    ASSERT_EQ(r.iterations, iterations);
+    counts.push_back(count);
+  }
+  ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
+  EXPECT_EQ(counts[1], counts[0]);
+  EXPECT_EQ(counts[2], counts[0]);
+}
+
+}  // namespace
+}  // namespace geo

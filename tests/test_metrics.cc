@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <numbers>
 #include <random>
 
@@ -25,13 +28,15 @@ namespace {
 
 using tests::away_from_singularities;
 using tests::central_difference;
+using tests::central_difference4;
 using tests::kEps;
-using tests::max_abs;
 using tests::kFdTol;
+using tests::max_abs;
 using tests::random_angles;
 using tests::random_params;
 using tests::random_regular_angles;
 using tests::random_vector;
+using tests::record;
 using tests::wrist_radius;
 
 constexpr int kTrials = 1000;
@@ -84,6 +89,7 @@ TEST(ArcLengthMetric, Eq19EqualsPullbackForUnitLinks) {
     worst = std::max(worst, (tensor(metric, q) - eq19(q)).cwiseAbs().maxCoeff());
   }
   // Entries are at most 4 and each is a sum of three products: rounding is a few ε · 4.
+  record("worst", worst);
   EXPECT_LE(worst, 1e-12);
 }
 
@@ -98,6 +104,7 @@ TEST(ArcLengthMetric, ClosedFormForGeneralLinkLengthsAndPoses) {
     const Eigen::Matrix3d error = tensor(metric, q) - closed_form_metric(q, p.l2, p.l3);
     worst = std::max(worst, error.cwiseAbs().maxCoeff() / metric_scale(p));
   }
+  record("worst", worst);
   EXPECT_LE(worst, 1e-12);
 }
 
@@ -124,7 +131,9 @@ TEST(ArcLengthMetric, InvariantToPlatformPoseAndArmOffset) {
     }
   }
   // Rz(φ) is orthogonal, so JᵀRᵀRJ = JᵀJ up to the rounding of R (a few ε).
+  record("worst_G", worst_G);
   EXPECT_LE(worst_G, 1e-12);
+  record("worst_dG", worst_dG);
   EXPECT_LE(worst_dG, 1e-12);
 }
 
@@ -169,11 +178,13 @@ TEST(ArcLengthMetric, DeterminantClosedForm) {
     const double r = wrist_radius(p, q);
     const double expected = r * r * std::pow(p.l2 * p.l3 * std::sin(q[2]), 2);
     // det G = G11 (G22 G33 − G23²) up to rounding; the cofactor expansion loses at most a few
-    // ε of the magnitudes of the products it cancels, |G11| (|G22 G33| + G23²).
-    const double magnitude =
-        std::abs(G(0, 0)) * (std::abs(G(1, 1) * G(2, 2)) + G(1, 2) * G(1, 2)) + 1e-300;
+    // ε of the magnitudes of the products it cancels, |G11| (|G22 G33| + G23²), plus the
+    // rounding-level G12, G13 (≈ ε ‖G‖) times their cofactors, ≈ ε ‖G‖³.
+    const double magnitude = std::abs(G(0, 0)) * (std::abs(G(1, 1) * G(2, 2)) + G(1, 2) * G(1, 2)) +
+                             kEps * std::pow(metric_scale(p), 3);
     worst = std::max(worst, std::abs(G.determinant() - expected) / magnitude);
   }
+  record("worst", worst);
   EXPECT_LE(worst, 1e-12);
 }
 
@@ -199,9 +210,9 @@ TEST(PaperMobile3r, PositionMatchesEq17) {
   }
 }
 
-TEST(PaperMobile3r, JacobianAndSecondDerivativesMatchFiniteDifferences) {
+TEST(PaperMobile3r, JacobianMatchesFiniteDifferencesOfPosition) {
   std::mt19937 rng(24);
-  double worst_J = 0.0, worst_dJ = 0.0;
+  double worst = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
     const PaperMobile3r robot(random_params(rng));
     const Eigen::VectorXd q = random_angles(rng);
@@ -212,22 +223,91 @@ TEST(PaperMobile3r, JacobianAndSecondDerivativesMatchFiniteDifferences) {
       robot.evaluate(x, j);
       return Eigen::VectorXd(j.p);
     };
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXd fd = central_difference(position, q, Eigen::VectorXd::Unit(3, k));
+      // Relative to 1 + |p|: the round-off of differencing p is ε |p| / h.
+      worst = std::max(worst, (fd - jet.J.col(k)).norm() / (1.0 + jet.p.norm()));
+    }
+  }
+  record("worst_relative_error", worst);
+  EXPECT_LE(worst, kFdTol);
+}
+
+TEST(PaperMobile3r, SecondDerivativesMatchFiniteDifferencesOfJacobian) {
+  std::mt19937 rng(124);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const PaperMobile3r robot(random_params(rng));
+    const Eigen::VectorXd q = random_angles(rng);
+    TaskJet jet;
+    robot.evaluate(q, jet);
     const auto jacobian = [&](const Eigen::VectorXd& x) {
       TaskJet j;
       robot.evaluate(x, j);
       return Eigen::MatrixXd(j.J);
     };
     for (int k = 0; k < 3; ++k) {
-      const Eigen::VectorXd e = Eigen::VectorXd::Unit(3, k);
-      // Errors relative to 1 + |p|: the round-off of differencing p is ε |p| / h.
-      worst_J = std::max(worst_J, (central_difference(position, q, e) - jet.J.col(k)).norm() /
-                                      (1.0 + jet.p.norm()));
-      worst_dJ = std::max(worst_dJ, max_abs(central_difference(jacobian, q, e) - jet.dJ[k]) /
-                                        (1.0 + max_abs(jet.J)));
+      const Eigen::MatrixXd fd = central_difference(jacobian, q, Eigen::VectorXd::Unit(3, k));
+      worst = std::max(worst, max_abs(fd - jet.dJ[k]) / (1.0 + max_abs(jet.J)));
     }
   }
-  EXPECT_LE(worst_J, kFdTol);
-  EXPECT_LE(worst_dJ, kFdTol);
+  record("worst_relative_error", worst);
+  EXPECT_LE(worst, kFdTol);
+}
+
+/// A robot constructed in zero-filled heap storage (calloc), so that a member the constructor
+/// forgets to initialise reads as zero on every run rather than as whatever the memory held:
+/// a test of the constructor then fails or passes deterministically.
+std::unique_ptr<PaperMobile3r, void (*)(PaperMobile3r*)> robot_in_zeroed_storage(
+    const PaperMobile3rParams& params) {
+  void* storage = std::calloc(1, sizeof(PaperMobile3r));
+  return {new (storage) PaperMobile3r(params), [](PaperMobile3r* r) {
+            r->~PaperMobile3r();
+            std::free(r);
+          }};
+}
+
+// The task map is f_world = (x, y, z) + Rz(φ) f_platform, so every derivative of it is the
+// platform-frame derivative rotated by Rz(φ).
+TEST(PaperMobile3r, DerivativesRotateWithPlatformHeading) {
+  std::mt19937 rng(224);
+  double worst_p = 0.0, worst_J = 0.0, worst_dJ = 0.0, worst_T = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    PaperMobile3rParams moved = random_params(rng);
+    moved.phi = std::uniform_real_distribution<double>(0.2, 3.0)(rng);
+    PaperMobile3rParams home = moved;
+    home.x = home.y = home.z = home.phi = 0.0;
+    const auto moved_storage = robot_in_zeroed_storage(moved);
+    const PaperMobile3r& robot_moved = *moved_storage;
+    const PaperMobile3r robot_home(home);
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(moved.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3d q = random_angles(rng), v = random_vector(rng);
+    TaskJet jet_moved, jet_home;
+    robot_moved.evaluate(q, jet_moved);
+    robot_home.evaluate(q, jet_home);
+    TaskMat T_moved, T_home;
+    robot_moved.third_derivative_vv(q, v, T_moved);
+    robot_home.third_derivative_vv(q, v, T_home);
+    const Eigen::Vector3d offset(moved.x, moved.y, moved.z);
+    worst_p = std::max(
+        worst_p,
+        (Eigen::Vector3d(jet_moved.p) - (offset + R * Eigen::Vector3d(jet_home.p))).norm());
+    worst_J = std::max(worst_J, max_abs(jet_moved.J - R * jet_home.J));
+    for (int k = 0; k < 3; ++k) {
+      worst_dJ = std::max(worst_dJ, max_abs(jet_moved.dJ[k] - R * jet_home.dJ[k]));
+    }
+    worst_T = std::max(worst_T, max_abs(T_moved - R * T_home));
+  }
+  // Entries are O(l2 + l3) ≤ 3.2 (O(10) for T): a rotation adds a few ε of rounding.
+  record("worst_p", worst_p);
+  EXPECT_LE(worst_p, 1e-12);
+  record("worst_J", worst_J);
+  EXPECT_LE(worst_J, 1e-12) << "J is not rotated into the world frame";
+  record("worst_dJ", worst_dJ);
+  EXPECT_LE(worst_dJ, 1e-12) << "∂J/∂q is not rotated into the world frame";
+  record("worst_T", worst_T);
+  EXPECT_LE(worst_T, 1e-12) << "third_derivative_vv is not rotated into the world frame";
 }
 
 TEST(PaperMobile3r, SecondDerivativesSymmetric) {
@@ -270,6 +350,7 @@ TEST(PaperMobile3r, ThirdDerivativeMatchesFiniteDifferences) {
       worst = std::max(worst, (fd - T.col(k)).norm() / scale);
     }
   }
+  record("worst", worst);
   EXPECT_LE(worst, kFdTol);
 }
 
@@ -294,6 +375,7 @@ TEST(ArcLengthMetric, TensorDerivativesMatchFiniteDifferences) {
       worst = std::max(worst, max_abs(fd - dG[k]) / metric_scale(p));
     }
   }
+  record("worst", worst);
   EXPECT_LE(worst, kFdTol);
 }
 
@@ -321,6 +403,7 @@ TEST(ArcLengthMetric, TensorDerivativesMatchAutoDiffOfClosedForm) {
       }
     }
   }
+  record("worst", worst);
   EXPECT_LE(worst, 1e-12);
 }
 
@@ -382,6 +465,7 @@ TEST(Christoffel, SecondKindIsMetricCompatible) {
   }
   // Γ = G⁻¹ (first kind) then multiplied back by G: round-off grows with cond(G), which the
   // margin 0.1 keeps below ~1e4, so ε cond(G) ≈ 1e-12 and 1e-10 has two orders to spare.
+  record("worst", worst);
   EXPECT_LE(worst, 1e-10);
 }
 
@@ -406,7 +490,9 @@ TEST(Christoffel, GenericAccelerationMatchesPullback) {
     worst_generic = std::max(worst_generic, (a_generic - a_pullback).norm() / scale);
     worst_contracted = std::max(worst_contracted, (a_contracted - a_pullback).norm() / scale);
   }
+  record("worst_generic", worst_generic);
   EXPECT_LE(worst_generic, 1e-10);
+  record("worst_contracted", worst_contracted);
   EXPECT_LE(worst_contracted, 1e-10);
 }
 
@@ -459,10 +545,11 @@ TEST(ArcLengthMetric, AccelerationTangentMatchesFiniteDifferences) {
     for (int c = 0; c < kColumns; ++c) {
       Eigen::VectorXd dir(6);
       dir << dq.col(c), dv.col(c);
-      const Eigen::VectorXd fd = central_difference(accel, x, dir);
+      const Eigen::VectorXd fd = central_difference4(accel, x, dir);
       worst = std::max(worst, (fd - da.col(c)).norm() / (1.0 + da.col(c).norm() + a.norm()));
     }
   }
+  record("worst", worst);
   EXPECT_LE(worst, kFdTol);
 }
 
@@ -489,7 +576,93 @@ TEST(ArcLengthMetric, PullbackGeodesicHasZeroTaskAcceleration) {
     worst = std::max(worst, task_accel.norm() / (kEps * cond * (1.0 + h.norm())));
   }
   // In units of ε cond(G) (1 + |h|): a small constant factor is all round-off can explain.
+  record("worst", worst);
   EXPECT_LE(worst, 16.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A task map with more outputs than joints (the metric's general code path)
+
+TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
+  std::mt19937 rng(35);
+  double worst_G = 0.0, worst_routes = 0.0, worst_tangent = 0.0, worst_sphere = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    PaperMobile3rParams p = random_params(rng);
+    p.phi = 0.0;
+    const PaperMobile3r arm(p);
+    double theta3 = tests::uniform(rng, -3.0, 3.0);
+    while (std::abs(std::sin(theta3)) < 0.1) theta3 = tests::uniform(rng, -3.0, 3.0);
+    const tests::FixedElbow sphere(arm, theta3);
+    const ArcLengthMetric metric(sphere);
+    ASSERT_EQ(metric.dimension(), 2);
+    // Away from the poles of the sphere, where r = l2 c2 + l3 c23 (in [−ρ, ρ]) vanishes.
+    const double rho = std::hypot(p.l2 + p.l3 * std::cos(theta3), p.l3 * std::sin(theta3));
+    Eigen::Vector3d q3;
+    do {
+      q3 = Eigen::Vector3d(tests::uniform(rng, -3.0, 3.0), tests::uniform(rng, -3.0, 3.0), theta3);
+    } while (std::abs(wrist_radius(p, q3)) < 0.2 * rho);
+    const Eigen::Vector2d q = q3.head<2>();
+    const Eigen::Vector2d v(tests::uniform(rng, -1.0, 1.0), tests::uniform(rng, -1.0, 1.0));
+
+    // G is the (θ1, θ2) block of the 3R metric: diag(r², ρ²).
+    Eigen::MatrixXd G(2, 2);
+    metric.tensor(q, G);
+    const Eigen::Matrix3d G3 = closed_form_metric(q3, p.l2, p.l3);
+    worst_G = std::max(worst_G, max_abs(G - G3.topLeftCorner(2, 2)) / metric_scale(p));
+
+    Eigen::VectorXd a(2), a_generic(2);
+    ASSERT_TRUE(metric.acceleration(q, v, a));
+    ASSERT_TRUE(christoffel_acceleration(metric, q, v, a_generic));
+    worst_routes = std::max(worst_routes, (a - a_generic).norm() / (1.0 + a.norm()));
+
+    Eigen::MatrixXd dq(2, 4), dv(2, 4), da(2, 4);
+    dq << Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Identity();
+    dv << Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Zero();
+    Eigen::VectorXd a_tangent(2);
+    ASSERT_TRUE(metric.acceleration_tangent(q, v, dq, dv, a_tangent, da));
+    ASSERT_LE((a_tangent - a).norm(), 1e-14 * (1.0 + a.norm()));
+    const auto accel = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd out(2);
+      EXPECT_TRUE(metric.acceleration(x.head(2), x.tail(2), out));
+      return out;
+    };
+    Eigen::VectorXd x(4);
+    x << q, v;
+    for (int c = 0; c < 4; ++c) {
+      Eigen::VectorXd dir(4);
+      dir << dq.col(c), dv.col(c);
+      const Eigen::VectorXd fd = central_difference4(accel, x, dir);
+      worst_tangent =
+          std::max(worst_tangent, (fd - da.col(c)).norm() / (1.0 + da.col(c).norm() + a.norm()));
+    }
+
+    // Great circles: d²p/dt² = J a + J̇ v = −(|J v|² / ρ²) (p − shoulder).
+    TaskJet jet;
+    sphere.evaluate(q, jet);
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 2; ++k) h += v[k] * (jet.dJ[k] * v);
+    const Eigen::Vector3d task_accel = jet.J * a + h;
+    const Eigen::Vector3d radial = Eigen::Vector3d(jet.p) - arm.shoulder();
+    const Eigen::Vector3d centripetal = -(jet.J * v).squaredNorm() / radial.squaredNorm() * radial;
+    worst_sphere = std::max(worst_sphere, (task_accel - centripetal).norm() / (1.0 + h.norm()));
+  }
+  record("worst_G", worst_G);
+  record("worst_routes", worst_routes);
+  record("worst_tangent", worst_tangent);
+  record("worst_sphere", worst_sphere);
+  EXPECT_LE(worst_G, 1e-12);
+  EXPECT_LE(worst_routes, 1e-10);
+  EXPECT_LE(worst_tangent, kFdTol);
+  EXPECT_LE(worst_sphere, 1e-10);
+
+  // The poles (wrist over the waist axis, r = 0) are singular for the sphere's coordinates.
+  const PaperMobile3r arm{PaperMobile3rParams{}};
+  const tests::FixedElbow sphere(arm, std::numbers::pi - 2.0);
+  const ArcLengthMetric metric(sphere);
+  Eigen::VectorXd a(2);
+  const Eigen::Vector2d pole(0.3, 1.0), v(0.1, 0.2);
+  EXPECT_FALSE(metric.acceleration(pole, v, a));
+  EXPECT_FALSE(christoffel_acceleration(metric, pole, v, a));
 }
 
 // ---------------------------------------------------------------------------------------------
