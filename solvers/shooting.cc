@@ -54,7 +54,8 @@ class Shooter {
     return true;
   }
 
-  /// Central-difference ∂R/∂v0, step √ε-scaled (truncation O(h²) balances round-off at ε^(2/3)).
+  /// Central-difference ∂R/∂v0 with steps ε^(1/3)·max(1, |v0_j|), which balance the O(h²)
+  /// truncation error against round-off.
   bool shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
     if (!shoot(v0, residual, nullptr)) return false;
     jacobian.resize(n_, n_);
@@ -144,10 +145,10 @@ bool ShootingOptions::IsValid(int dof, std::string* error) const {
     msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
   } else if (!(min_step > 0.0 && min_step < 1.0)) {
     msg << "min_step: expected a value in (0, 1), got " << min_step;
-  } else if (initial_velocity &&
-             (initial_velocity->size() != dof || !initial_velocity->allFinite())) {
-    msg << "initial_velocity: expected " << dof << " finite values, got "
-        << initial_velocity->size();
+  } else if (initial_velocity && initial_velocity->size() != dof) {
+    msg << "initial_velocity: expected " << dof << " values, got " << initial_velocity->size();
+  } else if (initial_velocity && !initial_velocity->allFinite()) {
+    msg << "initial_velocity: expected finite values";
   } else {
     return true;
   }
@@ -235,6 +236,7 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   Vec R(n), R_trial(n), v_trial(n), delta(n);
   Mat J(n, n), J_trial(n, n);
   if (!evaluate(v, R, J)) {
+    result.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached t = 1
     finish(shooter.failure, shooter.message + " (initial guess)");
     return result;
   }
