@@ -6,8 +6,12 @@ namespace geo {
 
 namespace {
 
-/// Cholesky of G with a singularity test on its reciprocal condition number.
-bool factor(const Metric& metric, const Mat& G, Eigen::LLT<Mat>& llt) {
+/// G, ∂G and the Cholesky factor of G at q; false where G is singular (reciprocal condition
+/// number below the metric's threshold).
+bool load(const Metric& metric, VecIn q, MatArray& dG, Eigen::LLT<Mat>& llt) {
+  const int n = metric.dimension();
+  Mat G(n, n);
+  metric.tensor_derivatives(q, G, dG);
   llt.compute(G);
   return llt.info() == Eigen::Success && llt.rcond() >= metric.singular_rcond();
 }
@@ -27,11 +31,9 @@ void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma) {
 
 bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma) {
   const int n = metric.dimension();
-  Mat G(n, n);
   MatArray dG;
-  metric.tensor_derivatives(q, G, dG);
   Eigen::LLT<Mat> llt(n);
-  if (!factor(metric, G, llt)) return false;
+  if (!load(metric, q, dG, llt)) return false;
   MatArray first;
   christoffel_first_kind(n, dG, first);
   for (int i = 0; i < n; ++i) gamma[i].resize(n, n);
@@ -48,11 +50,9 @@ bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma) {
 
 bool christoffel_acceleration(const Metric& metric, VecIn q, VecIn v, VecOut a) {
   const int n = metric.dimension();
-  Mat G(n, n);
   MatArray dG;
-  metric.tensor_derivatives(q, G, dG);
   Eigen::LLT<Mat> llt(n);
-  if (!factor(metric, G, llt)) return false;
+  if (!load(metric, q, dG, llt)) return false;
   Mat G_dot = Mat::Zero(n, n);
   for (int k = 0; k < n; ++k) G_dot += v[k] * dG[k];
   Vec c = G_dot * v;
