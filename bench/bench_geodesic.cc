@@ -2,6 +2,7 @@
 // Set-up happens outside the timed loops; counters report the work done per iteration.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "metrics/arc_length.h"
@@ -18,10 +19,11 @@ using geo::Vec;
 struct PaperCase {
   geo::PaperMobile3r robot{geo::PaperMobile3rParams{.d = 0.0, .h = 0.0}};
   geo::ArcLengthMetric metric{robot};
+  Eigen::Vector3d p_start{1.1422, 0.0414, 1.4506}, p_goal{0.9327, 0.1968, 1.5304};
   Eigen::VectorXd q_start, q_goal;
   PaperCase() {
-    q_start = robot.inverse_kinematics(Eigen::Vector3d(1.1422, 0.0414, 1.4506), {}).q;
-    q_goal = robot.inverse_kinematics(Eigen::Vector3d(0.9327, 0.1968, 1.5304), {}).q;
+    q_start = robot.inverse_kinematics(p_start, {}).q;
+    q_goal = robot.inverse_kinematics(p_goal, {}).q;
   }
 };
 
@@ -73,13 +75,28 @@ void BM_PaperBvp(benchmark::State& state, geo::ShootingOptions::Jacobian jacobia
   geo::BvpResult result;
   for (auto _ : state) {
     result = shooting.solve(problem);
-    benchmark::DoNotOptimize(result.boundary_error);
+    // The whole struct, not a double member: benchmark 1.7.1's DoNotOptimize(double&) uses an
+    // "+m,r" constraint that GCC 12 miscompiles here (the member read back was wrong).
+    benchmark::DoNotOptimize(result);
   }
   if (result.status != geo::SolveStatus::kConverged || !(result.boundary_error <= options.tol)) {
     state.SkipWithError(result.message.c_str());
   }
   state.counters["newton_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
+  // Accuracy of this setting, outside the timed loop: the largest joint error against the
+  // closed form IK(P1 + t (P2 − P1)) over 201 samples (model.md §1).
+  problem.t_samples.resize(201);
+  for (size_t i = 0; i < problem.t_samples.size(); ++i) problem.t_samples[i] = i / 200.0;
+  const geo::BvpResult sampled = shooting.solve(problem);
+  double error = 0.0;
+  for (size_t i = 0; i < sampled.trajectory.t.size(); ++i) {
+    const double t = sampled.trajectory.t[i];
+    const Eigen::Vector3d p = (1.0 - t) * c.p_start + t * c.p_goal;
+    const Eigen::VectorXd q = c.robot.inverse_kinematics(p, {}).q;
+    error = std::max(error, (sampled.trajectory.q.row(i).transpose() - q).cwiseAbs().maxCoeff());
+  }
+  state.counters["closed_form_error"] = error;
 }
 BENCHMARK_CAPTURE(BM_PaperBvp, variational, geo::ShootingOptions::Jacobian::kVariational)
     ->Arg(8)

@@ -15,17 +15,19 @@ def main(path_in, path_out):
         f"at {ctx.get('mhz_per_cpu', '?')} MHz, workbench built in Release. Median CPU time "
         "over the repetitions; the counters are per solve.",
         "",
-        "| benchmark | median CPU time | Newton iterations | RHS evaluations |",
-        "|---|---|---|---|",
+        "| benchmark | median CPU time | Newton iterations | RHS evaluations | max error vs closed form |",
+        "|---|---|---|---|---|",
     ]
     for b in doc["benchmarks"]:
         if b.get("aggregate_name") != "median":
             continue
         newton = b.get("newton_iterations")
         rhs = b.get("rhs_evaluations")
+        error = b.get("closed_form_error")
         lines.append(
             f"| `{b['run_name']}` | {b['cpu_time']:.4g} {b.get('time_unit', 'ns')} | "
-            f"{'' if newton is None else f'{newton:.0f}'} | {'' if rhs is None else f'{rhs:.0f}'} |")
+            f"{'' if newton is None else f'{newton:.0f}'} | {'' if rhs is None else f'{rhs:.0f}'} | "
+            f"{'' if error is None else f'{error:.2e}'} |")
     with open(path_out, "w") as f:
         f.write("\n".join(lines) + "\n")
 
