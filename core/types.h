@@ -21,9 +21,12 @@ using TaskMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxTas
 using MatArray = std::array<Mat, kMaxDof>;
 using TaskMatArray = std::array<TaskMat, kMaxDof>;
 
-using VecIn = Eigen::Ref<const Eigen::VectorXd>;
+/// Parameter types: read-only inputs bind any contiguous vector or matrix (a segment of an ODE
+/// state, a fixed-size vector) by const reference, as Eigen recommends for Ref<const T>;
+/// writable outputs are Refs passed by value.
+using VecIn = const Eigen::Ref<const Eigen::VectorXd>&;
 using VecOut = Eigen::Ref<Eigen::VectorXd>;
-using MatIn = Eigen::Ref<const Eigen::MatrixXd>;
+using MatIn = const Eigen::Ref<const Eigen::MatrixXd>&;
 using MatOut = Eigen::Ref<Eigen::MatrixXd>;
 
 }  // namespace geo

@@ -10,7 +10,7 @@ namespace geo {
 
 struct PaperMobile3r::Trig {
   // Derivative cycles: d^k cos(x) = C[k & 3] with C = (c, −s, −c, s), d^k sin(x) = C[(k + 3) & 3].
-  double C1[4], C2[4], C23[4];
+  double C1[4] = {}, C2[4] = {}, C23[4] = {};
   explicit Trig(VecIn q) {
     cycle(q[0], C1);
     cycle(q[1], C2);
