@@ -1,6 +1,8 @@
 #include "experiments/experiment.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "core/version.h"

@@ -29,10 +29,22 @@ int invalid(const std::string& message) {
 }
 
 /// Writes `text` to `path` through a temporary file and a rename, so a reader never sees a
-/// half-written result.
+/// half-written result. "-" is standard output; an existing path that is not a regular file
+/// (a device, a pipe) is written directly rather than replaced.
 bool write_atomically(const std::filesystem::path& path, const std::string& text,
                       std::string* error) {
   std::error_code ec;
+  if (path == "-") {
+    std::cout << text << std::flush;
+    return static_cast<bool>(std::cout);
+  }
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) *error = "cannot write " + path.string();
+    return static_cast<bool>(out);
+  }
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
   {
@@ -92,7 +104,7 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
     std::cerr << "error: " << error << "\n";
     return kExitFailure;
   }
-  if (!quiet) std::cerr << "wrote " << out_path << "\n";
+  if (!quiet && out_path != "-") std::cerr << "wrote " << out_path << "\n";
   return all_converged ? kExitOk : kExitNotConverged;
 }
 
@@ -116,7 +128,7 @@ int main(int argc, char** argv) {
   bool quiet = false, verbose = false;
   CLI::App* run = app.add_subcommand("run", "run an experiment config and write its result JSON");
   run->add_option("config", config_path, "experiment config (JSON)")->required();
-  run->add_option("--out,-o", out_path, "result file (default results/<name>.json)");
+  run->add_option("--out,-o", out_path, "result file (default results/<name>.json; - for stdout)");
   run->add_flag("--quiet,-q", quiet, "no progress lines on stderr");
   run->add_flag("--verbose,-v", verbose, "also a progress line per solver iteration");
 

@@ -24,8 +24,7 @@ struct PaperMobile3r::Trig {
 
 PaperMobile3r::PaperMobile3r(const PaperMobile3rParams& params)
     : params_(params),
-      world_R_platform_(
-          Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+      world_R_platform_(Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
       rotated_(params.phi != 0.0) {}
 
 std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
@@ -105,8 +104,7 @@ void PaperMobile3r::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
   const auto column = [&](int k) {
     const int b1 = k == 0, b2 = k == 1;  // e_k's contribution to (a1, a2)
     return Eigen::Vector3d(w00 * D[b1 + 2][b2] + w11 * D[b1][b2 + 2] + w22 * D[b1][b2] +
-                           w01 * D[b1 + 1][b2 + 1] + w02 * D[b1 + 1][b2] +
-                           w12 * D[b1][b2 + 1]);
+                           w01 * D[b1 + 1][b2 + 1] + w02 * D[b1 + 1][b2] + w12 * D[b1][b2 + 1]);
   };
   Eigen::Matrix3d sum;
   sum << column(0), column(1), column(2);

@@ -568,6 +568,30 @@ TEST(CliRun, QuietSuccessPrintsNothing) {
   EXPECT_EQ(rr.cli.out, "");
 }
 
+TEST(CliRun, DashWritesTheResultToStandardOutput) {
+  Sandbox box;
+  const fs::path config = box.write_config("config.json", paper_3r_config());
+  const CliRun r = box.run({"run", config.string(), "--out", "-", "--quiet"});
+  EXPECT_EQ(r.exit_code, kExitOk) << r.err;
+  EXPECT_EQ(r.err, "");
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(doc["runs"][0]["status"], "converged");
+  EXPECT_EQ(box.work_files(), std::vector<std::string>{"config.json"});
+}
+
+TEST(CliRun, VerboseReportsEachNewtonIteration) {
+  Sandbox box;
+  const fs::path config = box.write_config("config.json", paper_3r_config());
+  const CliRun r =
+      box.run({"run", config.string(), "--out", (box.work() / "r.json").string(), "-v"});
+  EXPECT_EQ(r.exit_code, kExitOk) << r.err;
+  // The paper case converges in 4 Newton iterations: iterates 0..4 are each reported.
+  for (int k = 0; k <= 4; ++k) {
+    EXPECT_NE(r.err.find("iteration " + std::to_string(k) + ", boundary error"), std::string::npos)
+        << r.err;
+  }
+}
+
 TEST(CliRun, IterationCapExitsThreeAndStillWritesTheResult) {
   json config = paper_3r_config();
   config["runs"][0]["bvp"]["max_iterations"] = 0;
