@@ -18,7 +18,7 @@ find_package(PkgConfig REQUIRED)
 # Ipopt and SUNDIALS are the collocation and CVODE back ends; they are located here so that a
 # missing install fails at configure time rather than in a later build.
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
-find_path(SUNDIALS_CVODE_INCLUDE_DIR cvode/cvode.h REQUIRED)
+find_package(SUNDIALS 6.4 REQUIRED)
 
 set(GEO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
