@@ -84,11 +84,15 @@ void BM_PaperBvp(benchmark::State& state, geo::ShootingOptions::Jacobian jacobia
   }
   state.counters["newton_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
-  // Accuracy of this setting, outside the timed loop: the largest joint error against the
-  // closed form IK(P1 + t (P2 − P1)) over 201 samples (model.md §1).
+  // Accuracy of this step count, outside the timed loop: the largest joint error against the
+  // closed form IK(P1 + t (P2 − P1)) over 201 samples (model.md §1), with Newton run to
+  // 1e-13 so that what remains is the integrator's error, not the solve's tolerance.
   problem.t_samples.resize(201);
   for (size_t i = 0; i < problem.t_samples.size(); ++i) problem.t_samples[i] = i / 200.0;
-  const geo::BvpResult sampled = shooting.solve(problem);
+  geo::ShootingOptions tight = options;
+  tight.tol = 1e-13;
+  geo::Shooting reference(tight, std::make_unique<geo::Rk4>(static_cast<int>(state.range(0))));
+  const geo::BvpResult sampled = reference.solve(problem);
   double error = 0.0;
   for (size_t i = 0; i < sampled.trajectory.t.size(); ++i) {
     const double t = sampled.trajectory.t[i];

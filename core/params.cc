@@ -1,6 +1,7 @@
 #include "core/params.h"
 
 #include <cmath>
+#include <set>
 #include <limits>
 #include <sstream>
 
@@ -10,7 +11,8 @@ namespace {
 
 std::string type_name(const nlohmann::json& value) { return value.type_name(); }
 
-/// Follows a parse through its callback events to name the field being read when it fails.
+/// Follows a parse through its callback events to name the field being read when it fails,
+/// and rejects a key that appears twice in one object (JSON parsers keep the last silently).
 class FieldTracker {
  public:
   bool on_event(nlohmann::json::parse_event_t event, const nlohmann::json& parsed) {
@@ -21,10 +23,10 @@ class FieldTracker {
     }
     switch (event) {
       case E::object_start:
-        frames_.push_back({false, "", 0});
+        frames_.push_back({false, "", 0, {}});
         break;
       case E::array_start:
-        frames_.push_back({true, "", 0});
+        frames_.push_back({true, "", 0, {}});
         break;
       case E::object_end:
       case E::array_end:
@@ -32,6 +34,9 @@ class FieldTracker {
         break;
       case E::key:
         frames_.back().key = parsed.get<std::string>();
+        if (!frames_.back().keys.insert(frames_.back().key).second) {
+          throw ConfigError(path(), "appears twice in one object; give each field once");
+        }
         break;
       case E::value:
         break;
@@ -59,6 +64,7 @@ class FieldTracker {
     bool array;
     std::string key;
     int started;
+    std::set<std::string> keys;
   };
   std::vector<Frame> frames_;
 };
@@ -66,20 +72,15 @@ class FieldTracker {
 }  // namespace
 
 nlohmann::json parse_config(const std::string& text, const std::string& source) {
+  FieldTracker tracker;
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(
+        text, [&tracker](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          return tracker.on_event(event, parsed);
+        });
   } catch (const nlohmann::json::parse_error& e) {
     throw ConfigError(source, std::string("malformed JSON: ") + e.what());
   } catch (const nlohmann::json::out_of_range&) {
-    FieldTracker tracker;
-    try {
-      const nlohmann::json partial = nlohmann::json::parse(
-          text, [&tracker](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-            return tracker.on_event(event, parsed);
-          });
-      (void)partial;  // not reached: the same overflow throws again
-    } catch (const nlohmann::json::exception&) {
-    }
     const std::string path = tracker.path();
     throw ConfigError(path.empty() ? source : path,
                       "expected a finite number (this one overflows a double)");
@@ -159,10 +160,13 @@ int Params::integer(const std::string& key, int fallback, int min, int max) {
       throw ConfigError(field(key), "expected an integer, got " +
                                         (value.is_number() ? value.dump() : type_name(value)));
     }
-    const long long raw = value.get<long long>();
-    if (raw < min || raw > max) {
+    // Unsigned JSON integers beyond long long would wrap in get<long long>().
+    const bool too_large = value.is_number_unsigned() &&
+                           value.get<unsigned long long>() > static_cast<unsigned long long>(max);
+    const long long raw = too_large ? 0 : value.get<long long>();
+    if (too_large || raw < min || raw > max) {
       std::ostringstream msg;
-      msg << "expected an integer in [" << min << ", " << max << "], got " << raw;
+      msg << "expected an integer in [" << min << ", " << max << "], got " << value.dump();
       throw ConfigError(field(key), msg.str());
     }
     n = static_cast<int>(raw);

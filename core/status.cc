@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 8> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 9> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -16,6 +16,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 8> kNames{{
     {SolveStatus::kSingularJacobian, "singular_jacobian"},
     {SolveStatus::kStalled, "stalled"},
     {SolveStatus::kInvalidInput, "invalid_input"},
+    {SolveStatus::kInaccurate, "inaccurate"},
 }};
 
 }  // namespace

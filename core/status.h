@@ -15,6 +15,8 @@ enum class SolveStatus {
   kSingularJacobian,   ///< "singular_jacobian": the Newton matrix lost rank
   kStalled,            ///< "stalled": the line search found no step that lowers the residual
   kInvalidInput,       ///< "invalid_input": the problem or the options break a stated rule
+  kInaccurate,         ///< "inaccurate": converged, but an invariant check shows the integrator
+                       ///< did not resolve the solution
 };
 
 std::string_view ToString(SolveStatus status);

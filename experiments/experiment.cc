@@ -1,13 +1,16 @@
 #include "experiments/experiment.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "core/version.h"
 #include "experiments/machine.h"
 #include "experiments/measures.h"
+#include "metrics/christoffel.h"
 
 namespace geo {
 
@@ -66,7 +69,16 @@ Experiment load_experiment(const json& config) {
   Experiment ex;
   Params top(config, "", &ex.config);
   ex.name = top.string("name");
-  if (ex.name.empty()) throw ConfigError("name", "expected a non-empty string");
+  // The name is the default result file name: keep it one plain path component.
+  const bool plain =
+      !ex.name.empty() && ex.name.front() != '.' &&
+      std::all_of(ex.name.begin(), ex.name.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+      });
+  if (!plain) {
+    throw ConfigError(
+        "name", "expected letters, digits, '_', '-' or '.' (not first), got \"" + ex.name + "\"");
+  }
   top.string("description", "");
 
   Params robot = top.object("robot");
@@ -83,6 +95,19 @@ Experiment load_experiment(const json& config) {
   ex.q_start = endpoint(start, *ex.robot);
   Params goal = top.object("goal");
   ex.q_goal = endpoint(goal, *ex.robot);
+  // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
+  // the start. Joint goals are used exactly as given.
+  if (goal.has("position")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
+  for (const auto& [params, q] : {std::pair<Params*, Eigen::VectorXd*>{&start, &ex.q_start},
+                                  std::pair<Params*, Eigen::VectorXd*>{&goal, &ex.q_goal}}) {
+    const double rcond = metric_rcond(*ex.metric, *q);
+    if (!(rcond >= ex.metric->singular_rcond())) {
+      std::ostringstream msg;
+      msg << "the metric is singular at q = (" << q->transpose() << ") (reciprocal condition "
+          << rcond << "): no geodesic can start or end there";
+      throw ConfigError(params->path(), msg.str());
+    }
+  }
   ex.samples = top.integer("samples", ex.samples, 2, 1000001);
 
   const json& runs = top.raw("runs");

@@ -18,6 +18,14 @@ bool load(const Metric& metric, VecIn q, MatArray& dG, Eigen::LLT<Mat>& llt) {
 
 }  // namespace
 
+double metric_rcond(const Metric& metric, VecIn q) {
+  const int n = metric.dimension();
+  Mat G(n, n);
+  metric.tensor(q, G);
+  const Eigen::LLT<Mat> llt(G);
+  return llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+}
+
 void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma) {
   for (int m = 0; m < n; ++m) {
     gamma[m].resize(n, n);

@@ -6,6 +6,10 @@ namespace geo {
 
 /// The generic route from any metric's exact ∂G/∂q to its connection.
 
+/// Reciprocal condition number (Eigen's 1-norm estimate) of G(q); 0 where G is not positive
+/// definite. A metric counts as singular at q below its singular_rcond().
+double metric_rcond(const Metric& metric, VecIn q);
+
 /// Christoffel symbols of the first kind, gamma[m](k, j) = Γ_m,kj
 /// = ½ (∂_j g_km + ∂_k g_jm − ∂_m g_kj); each gamma[m] is symmetric.
 void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma);

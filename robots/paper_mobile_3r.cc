@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -114,6 +115,13 @@ void PaperMobile3r::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
 
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {
   return {{"elbow", {"up", "down"}}};
+}
+
+Vec PaperMobile3r::nearest_equivalent(VecIn q, VecIn reference) const {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  Vec out = q;
+  for (int i = 0; i < 2; ++i) out[i] -= kTwoPi * std::round((q[i] - reference[i]) / kTwoPi);
+  return out;
 }
 
 IkResult PaperMobile3r::inverse_kinematics(VecIn position,

@@ -38,6 +38,8 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
   /// Closed-form IK; "up" is θ3 > 0, "down" θ3 < 0; θ1 faces the target (l2 c2 + l3 c23 > 0).
   IkResult inverse_kinematics(VecIn position,
                               const std::map<std::string, std::string>& branch) const override;
+  /// Moves θ1 and θ2 by multiples of 2π towards the reference; θ3 keeps the sign of its branch.
+  Vec nearest_equivalent(VecIn q, VecIn reference) const override;
 
   // TaskMap: the end-effector position.
   int task_dim() const override { return 3; }

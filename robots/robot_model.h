@@ -57,6 +57,10 @@ class RobotModel {
   /// Joint coordinates putting the task point at `position` on the selected branch.
   virtual IkResult inverse_kinematics(VecIn position,
                                       const std::map<std::string, std::string>& branch) const = 0;
+  /// The coordinates of the same pose as q nearest to `reference`: revolute angles moved by
+  /// multiples of 2π. IK goals go through it, so that a plan between two IK solutions does not
+  /// sweep a joint the long way round. The default changes nothing.
+  virtual Vec nearest_equivalent(VecIn q, VecIn /*reference*/) const { return q; }
 };
 
 using RobotRegistry = Registry<RobotModel, Params&>;

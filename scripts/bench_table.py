@@ -13,9 +13,11 @@ def main(path_in, path_out):
         "",
         f"Written by `scripts/bench.sh` on {ctx.get('date', '?')}: {ctx.get('num_cpus', '?')} CPUs "
         f"at {ctx.get('mhz_per_cpu', '?')} MHz, workbench built in Release. Median CPU time "
-        "over the repetitions; the counters are per solve.",
+        "over the repetitions; the counters are per solve. The last column is the largest joint "
+        "error against the closed-form straight line over 201 samples, from a separate solve "
+        "at tol 1e-13 with the same steps: the integrator's error, not the tolerance's.",
         "",
-        "| benchmark | median CPU time | Newton iterations | RHS evaluations | max error vs closed form |",
+        "| benchmark | median CPU time | Newton iterations | RHS evaluations | RK4 error vs closed form |",
         "|---|---|---|---|---|",
     ]
     for b in doc["benchmarks"]:

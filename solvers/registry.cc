@@ -20,7 +20,7 @@ const BvpRegistry& bvp_registry() {
       {
           {"shooting",
            "Newton on q̇(0) with the variational-equation Jacobian and a line search; params tol, "
-           "max_iterations, jacobian, min_step, initial_velocity",
+           "max_iterations, jacobian, min_step, speed_tol, initial_velocity",
            &Shooting::from_params},
       });
   return registry;

@@ -41,8 +41,14 @@ IntegrationResult Rk4::integrate(OdeSystem& ode, std::span<const double> t_out, 
   const double match = 1e-10 * std::abs(h);  // output times closer than this to a node use it
   result.t_reached = t0;
 
-  // Evaluates F and turns every failure into a status; true when the caller may go on.
+  // Evaluates F and turns every failure into a status; true when the caller may go on. A stage
+  // state that overflowed is reported as such, never handed to the right-hand side.
   auto eval = [&](double t, const auto& state, Eigen::VectorXd& f) {
+    if (!state.allFinite()) {
+      result.status = IntegrationStatus::kNonFinite;
+      result.message = at_time("state became non-finite", t);
+      return false;
+    }
     const int code = ode.rhs(t, state, f);
     ++result.rhs_evaluations;
     if (code != 0) {

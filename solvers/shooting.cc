@@ -51,13 +51,27 @@ class Shooter {
     if (jacobian != nullptr) {
       *jacobian = Eigen::Map<const Eigen::MatrixXd>(y.data() + 2 * n_, n_, n_);
     }
+    speed_drift = relative_speed_drift(v0, y.head(n_), y.segment(n_, n_));
     return true;
+  }
+
+  /// |s(1) − s(0)| / s(0) for the speed s = q̇ᵀ G q̇, constant along an exact geodesic: an
+  /// a-posteriori check that the integrator resolved the shot.
+  double relative_speed_drift(VecIn v0, VecIn q1, VecIn v1) const {
+    const Metric& metric = *problem_.metric;
+    Mat G(n_, n_);
+    metric.tensor(problem_.q_start, G);
+    const double s0 = v0.dot(G * v0);
+    metric.tensor(q1, G);
+    const double s1 = v1.dot(G * v1);
+    return s0 > 0.0 ? std::abs(s1 - s0) / s0 : std::abs(s1);
   }
 
   /// Central-difference ∂R/∂v0 with steps ε^(1/3)·max(1, |v0_j|), which balance the O(h²)
   /// truncation error against round-off.
   bool shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
     if (!shoot(v0, residual, nullptr)) return false;
+    const double drift = speed_drift;  // of the shot itself, not of the perturbed ones
     jacobian.resize(n_, n_);
     Vec v = v0, r_plus(n_), r_minus(n_);
     for (int j = 0; j < n_; ++j) {
@@ -70,6 +84,7 @@ class Shooter {
       v[j] = v0[j];
       jacobian.col(j) = (r_plus - r_minus) / (2.0 * h);
     }
+    speed_drift = drift;
     return true;
   }
 
@@ -117,6 +132,7 @@ class Shooter {
   }
 
   long rhs_evaluations = 0;
+  double speed_drift = 0.0;  ///< of the last successful shot
   SolveStatus failure = SolveStatus::kNotRun;
   std::string message;
 
@@ -143,6 +159,8 @@ bool ShootingOptions::IsValid(int dof, std::string* error) const {
     msg << "tol: expected a positive number, got " << tol;
   } else if (max_iterations < 0) {
     msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
+  } else if (!(speed_tol > 0.0)) {
+    msg << "speed_tol: expected a positive number, got " << speed_tol;
   } else if (!(min_step > 0.0 && min_step < 1.0)) {
     msg << "min_step: expected a value in (0, 1), got " << min_step;
   } else if (initial_velocity && initial_velocity->size() != dof) {
@@ -198,6 +216,7 @@ std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
                    ? ShootingOptions::Jacobian::kVariational
                    : ShootingOptions::Jacobian::kFiniteDifference;
   o.min_step = params.positive("min_step", o.min_step);
+  o.speed_tol = params.positive("speed_tol", o.speed_tol);
   if (params.has("initial_velocity")) o.initial_velocity = params.vector("initial_velocity", dof);
   std::string error;
   if (!o.IsValid(dof, &error)) {
@@ -244,7 +263,18 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     result.boundary_error = R.cwiseAbs().maxCoeff();
     if (problem.on_iteration) problem.on_iteration(result.iterations, result.boundary_error);
     if (result.boundary_error <= options_.tol) {
-      finish(SolveStatus::kConverged, brief("converged", result.iterations, result.boundary_error));
+      if (shooter.speed_drift > options_.speed_tol) {
+        std::ostringstream msg;
+        msg << brief("Newton converged", result.iterations, result.boundary_error)
+            << ", but the speed q̇ᵀGq̇ drifts by " << shooter.speed_drift
+            << " (relative) from t = 0 to 1, above speed_tol " << options_.speed_tol
+            << ": the integrator does not resolve this geodesic (more steps; or the path passes "
+               "close to the metric's singular set)";
+        finish(SolveStatus::kInaccurate, msg.str());
+      } else {
+        finish(SolveStatus::kConverged,
+               brief("converged", result.iterations, result.boundary_error));
+      }
       break;
     }
     if (result.iterations >= options_.max_iterations) {

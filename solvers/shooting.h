@@ -17,6 +17,10 @@ struct ShootingOptions {
   /// kFiniteDifference: central differences of the residual (a check on the former).
   Jacobian jacobian = Jacobian::kVariational;
   double min_step = 1e-6;  ///< the backtracking line search gives up below this step fraction
+  /// A converged shot whose speed q̇ᵀGq̇ (constant along exact geodesics) drifts by more than
+  /// this, relative, between t = 0 and t = 1 is reported as kInaccurate: the integrator did not
+  /// resolve it.
+  double speed_tol = 1e-6;
   /// q̇(0) to start from; the joint-space line q_goal − q_start when absent.
   std::optional<Eigen::VectorXd> initial_velocity;
 
@@ -30,8 +34,8 @@ struct ShootingOptions {
 class Shooting final : public BvpSolver {
  public:
   Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator);
-  /// Reads tol, max_iterations, jacobian ("variational" | "finite_difference"), min_step and
-  /// initial_velocity (dof values) from a run's `bvp` object.
+  /// Reads tol, max_iterations, jacobian ("variational" | "finite_difference"), min_step,
+  /// speed_tol and initial_velocity (dof values) from a run's `bvp` object.
   static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
                                                 std::unique_ptr<Integrator> integrator);
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -287,7 +288,18 @@ const BadInput kBadInputs[] = {
     // Empty or mistyped values.
     {"empty_runs", set("/runs", json::array()), {"runs: expected at least one run"}},
     {"runs_not_array", set("/runs", json::object()), {"runs: expected an array, got object"}},
-    {"empty_name", set("/name", ""), {"name: expected a non-empty string"}},
+    {"empty_name", set("/name", ""), {"name: expected letters, digits"}},
+    {"name_is_a_path",
+     set("/name", "../escaped"),
+     {"name: expected letters, digits, '_', '-' or '.' (not first), got \"../escaped\""}},
+    {"duplicate_key",
+     set("/samples", kLiteralMarker),
+     {"samples: appears twice"},
+     "201, \"samples\": 3"},
+    {"huge_unsigned_steps",
+     set("/runs/0/integrator/steps", kLiteralMarker),
+     {"runs[0].integrator.steps: expected an integer in [1, ", "got 18446744073709551615"},
+     "18446744073709551615"},
     {"robot_not_object",
      set("/robot", "paper_mobile_3r"),
      {"robot: expected an object, got string"}},
@@ -313,8 +325,8 @@ const BadInput kBadInputs[] = {
      set("/runs/0/bvp/initial_velocity", {0.1, 0.2}),
      {"runs[0].bvp.initial_velocity: expected 3 values, got 2"}},
 
-    // Non-finite numbers: 1e999 is valid JSON syntax that parses to inf. Disabled: the CLI
-    // aborts (see the report) instead of exiting 2 with the field path.
+    // Non-finite numbers: 1e999 is valid JSON syntax that overflows a double; the error names
+    // the field that holds it.
     {"non_finite_robot_d", set("/robot/d", kLiteralMarker), {"robot.d"}, "1e999"},
     {"non_finite_position",
      set("/start/position/0", kLiteralMarker),
@@ -354,6 +366,12 @@ const BadInput kBadInputs[] = {
     {"goal_beyond_reach",
      set("/goal/position", {0.0, 3.0, 0.0}),
      {"goal.position: (0, 3, 0) is 3 from the shoulder", "beyond the reach l2 + l3 = 2"}},
+    {"goal_at_full_reach_is_singular",
+     set("/goal/position", {2.0, 0.0, 0.0}),
+     {"goal: the metric is singular at q = (", "no geodesic can start or end there"}},
+    {"start_joints_on_singular_set",
+     set("/start", {{"joints", {0.1, 0.5, 0.0}}}),
+     {"start: the metric is singular"}},
     {"start_inside_inner_reach",
      both(set("/robot/l3", 0.5), set("/start/position", {0.1, 0.0, 0.0})),
      {"start.position: (0.1, 0, 0) is 0.1 from the shoulder",
@@ -386,7 +404,6 @@ const BadInput kBadInputs[] = {
      set("/runs/0/integrator/step", 10),
      {"runs[0].integrator.step: unknown field"}},
     // The list of accepted keys must name every key that is accepted, defaulted or not.
-    // Disabled: optional keys left out of the config are missing from the list (see the report).
     {"unknown_run_key_lists_integrator",
      both(erase("/runs/0/integrator"), set("/runs/0/comment", "x")),
      {"runs[0].comment: unknown field; accepted here: ", "\"integrator\""}},
@@ -590,6 +607,21 @@ TEST(CliRun, VerboseReportsEachNewtonIteration) {
     EXPECT_NE(r.err.find("iteration " + std::to_string(k) + ", boundary error"), std::string::npos)
         << r.err;
   }
+}
+
+TEST(CliRun, PositionGoalIsUnwrappedTowardsTheStart) {
+  // Behind the arm θ1 = atan2(y, x) jumps from +π to −π between the two endpoints; the goal is
+  // the same pose with θ1 moved by 2π, so the plan is the short straight line, not a sweep.
+  json config = paper_3r_config();
+  config["start"] = {{"position", {-1.0, 0.05, 0.5}}};
+  config["goal"] = {{"position", {-1.0, -0.05, 0.5}}};
+  const RunResult rr = run_config(config);
+  ASSERT_EQ(rr.cli.exit_code, kExitOk) << rr.cli.err;
+  const json& run = rr.doc["runs"][0];
+  EXPECT_LT(std::abs(rr.doc["q_goal"][0].get<double>() - rr.doc["q_start"][0].get<double>()),
+            std::numbers::pi);
+  EXPECT_NEAR(run["measures"]["length"].get<double>(), 0.1, 1e-9);
+  EXPECT_LE(run["measures"]["straightness"].get<double>(), 1e-9);
 }
 
 TEST(CliRun, IterationCapExitsThreeAndStillWritesTheResult) {

@@ -334,6 +334,44 @@ TEST(ShootingStatus, PathThroughStretchedArmIsNotConverged) {
   expect_reported_values_finite(r);
 }
 
+TEST(ShootingStatus, UnresolvedPathNearSingularityIsInaccurateNotConverged) {
+  // A straight task line passing 0.01 from the waist axis (r = l2 c2 + l3 c23 = 0, where G is
+  // singular): θ1 turns through nearly π within a few steps. With 400 RK4 steps Newton still
+  // meets the boundary condition, but the speed q̇ᵀGq̇, constant on an exact geodesic, drifts:
+  // the run must say so. With 16 times the steps the same path is resolved (RK4's error falls
+  // by 16⁴) and converges.
+  const PaperCase c;
+  const Eigen::VectorXd q_start = c.ik(Eigen::Vector3d(0.5, 0.01, 1.0), "up");
+  const Eigen::VectorXd q_goal = c.ik(Eigen::Vector3d(-0.5, 0.01, 1.0), "up");
+  ShootingOptions o = paper_options();
+  o.max_iterations = 100;
+  const BvpProblem problem{&c.metric, q_start, q_goal, {}};
+  Shooting coarse(o, std::make_unique<Rk4>(400));
+  const BvpResult r_coarse = coarse.solve(problem);
+  EXPECT_EQ(r_coarse.status, SolveStatus::kInaccurate) << r_coarse.message;
+  EXPECT_LE(r_coarse.boundary_error, o.tol);
+  EXPECT_NE(r_coarse.message.find("speed"), std::string::npos) << r_coarse.message;
+  Shooting fine(o, std::make_unique<Rk4>(6400));
+  const BvpResult r_fine = fine.solve(problem);
+  EXPECT_EQ(r_fine.status, SolveStatus::kConverged) << r_fine.message;
+}
+
+TEST(ShootingStatus, OverflowingStageIsReportedWithoutNaN) {
+  // l3 = 0.5: the joint-line guess for a line through the inner hole of the workspace makes a
+  // stage state overflow. The failure must name the time, not a NaN configuration.
+  PaperMobile3rParams p{.d = 0.0, .h = 0.0};
+  p.l3 = 0.5;
+  const PaperMobile3r robot(p);
+  const ArcLengthMetric metric(robot);
+  const Eigen::VectorXd q_start = robot.inverse_kinematics(Eigen::Vector3d(0.8, 0.01, 0.0), {}).q;
+  const Eigen::VectorXd q_goal = robot.inverse_kinematics(Eigen::Vector3d(-0.8, 0.01, 0.0), {}).q;
+  Shooting shooting(paper_options(), std::make_unique<Rk4>(400));
+  const BvpResult r = shooting.solve(BvpProblem{&metric, q_start, q_goal, sample_times()});
+  EXPECT_NE(r.status, SolveStatus::kConverged) << r.message;
+  EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
+  expect_reported_values_finite(r);
+}
+
 TEST(ShootingStatus, InvalidInputIsReportedWithTheBrokenRule) {
   const PaperCase c;
   const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
