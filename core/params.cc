@@ -1,8 +1,8 @@
 #include "core/params.h"
 
 #include <cmath>
-#include <set>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace geo {
