@@ -210,47 +210,53 @@ TEST(PaperMobile3r, PositionMatchesEq17) {
   }
 }
 
-TEST(PaperMobile3r, JacobianMatchesFiniteDifferencesOfPosition) {
-  std::mt19937 rng(24);
+/// The worst error, over 200 random arms and configurations, of an exact derivative of the task
+/// map against the central difference of `value(robot, q)` along each joint; `error(fd, jet, k)`
+/// scores joint k.
+template <class Value, class Error>
+double worst_derivative_error(unsigned seed, const Value& value, const Error& error) {
+  std::mt19937 rng(seed);
   double worst = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
     const PaperMobile3r robot(random_params(rng));
     const Eigen::VectorXd q = random_angles(rng);
     TaskJet jet;
     robot.evaluate(q, jet);
-    const auto position = [&](const Eigen::VectorXd& x) {
-      TaskJet j;
-      robot.evaluate(x, j);
-      return Eigen::VectorXd(j.p);
-    };
+    const auto f = [&](const Eigen::VectorXd& x) { return value(robot, x); };
     for (int k = 0; k < 3; ++k) {
-      const Eigen::VectorXd fd = central_difference(position, q, Eigen::VectorXd::Unit(3, k));
-      // Relative to 1 + |p|: the round-off of differencing p is ε |p| / h.
-      worst = std::max(worst, (fd - jet.J.col(k)).norm() / (1.0 + jet.p.norm()));
+      worst = std::max(worst, error(central_difference(f, q, Eigen::VectorXd::Unit(3, k)), jet, k));
     }
   }
+  return worst;
+}
+
+TEST(PaperMobile3r, JacobianMatchesFiniteDifferencesOfPosition) {
+  const double worst = worst_derivative_error(
+      24,
+      [](const PaperMobile3r& robot, const Eigen::VectorXd& x) {
+        TaskJet j;
+        robot.evaluate(x, j);
+        return Eigen::VectorXd(j.p);
+      },
+      // Relative to 1 + |p|: the round-off of differencing p is ε |p| / h.
+      [](const Eigen::VectorXd& fd, const TaskJet& jet, int k) {
+        return (fd - jet.J.col(k)).norm() / (1.0 + jet.p.norm());
+      });
   record("worst_relative_error", worst);
   EXPECT_LE(worst, kFdTol);
 }
 
 TEST(PaperMobile3r, SecondDerivativesMatchFiniteDifferencesOfJacobian) {
-  std::mt19937 rng(124);
-  double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const PaperMobile3r robot(random_params(rng));
-    const Eigen::VectorXd q = random_angles(rng);
-    TaskJet jet;
-    robot.evaluate(q, jet);
-    const auto jacobian = [&](const Eigen::VectorXd& x) {
-      TaskJet j;
-      robot.evaluate(x, j);
-      return Eigen::MatrixXd(j.J);
-    };
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::MatrixXd fd = central_difference(jacobian, q, Eigen::VectorXd::Unit(3, k));
-      worst = std::max(worst, max_abs(fd - jet.dJ[k]) / (1.0 + max_abs(jet.J)));
-    }
-  }
+  const double worst = worst_derivative_error(
+      124,
+      [](const PaperMobile3r& robot, const Eigen::VectorXd& x) {
+        TaskJet j;
+        robot.evaluate(x, j);
+        return Eigen::MatrixXd(j.J);
+      },
+      [](const Eigen::MatrixXd& fd, const TaskJet& jet, int k) {
+        return max_abs(fd - jet.dJ[k]) / (1.0 + max_abs(jet.J));
+      });
   record("worst_relative_error", worst);
   EXPECT_LE(worst, kFdTol);
 }
