@@ -46,6 +46,17 @@ Eigen::VectorXd endpoint(Params& params, const RobotModel& robot) {
   return ik.q;
 }
 
+/// No geodesic starts or ends where G is singular: refuse such an endpoint at `params`.
+void require_regular(const Metric& metric, const Params& params, const Eigen::VectorXd& q) {
+  const double rcond = metric_rcond(metric, q);
+  if (!(rcond >= metric.singular_rcond())) {
+    std::ostringstream msg;
+    msg << "the metric is singular at q = (" << q.transpose() << ") (reciprocal condition " << rcond
+        << "): no geodesic can start or end there";
+    throw ConfigError(params.path(), msg.str());
+  }
+}
+
 json matrix_rows(const Eigen::MatrixXd& m) {
   json rows = json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -98,16 +109,8 @@ Experiment load_experiment(const json& config) {
   // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
   // the start. Joint goals are used exactly as given.
   if (goal.has("position")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
-  for (const auto& [params, q] : {std::pair<Params*, Eigen::VectorXd*>{&start, &ex.q_start},
-                                  std::pair<Params*, Eigen::VectorXd*>{&goal, &ex.q_goal}}) {
-    const double rcond = metric_rcond(*ex.metric, *q);
-    if (!(rcond >= ex.metric->singular_rcond())) {
-      std::ostringstream msg;
-      msg << "the metric is singular at q = (" << q->transpose() << ") (reciprocal condition "
-          << rcond << "): no geodesic can start or end there";
-      throw ConfigError(params->path(), msg.str());
-    }
-  }
+  require_regular(*ex.metric, start, ex.q_start);
+  require_regular(*ex.metric, goal, ex.q_goal);
   ex.samples = top.integer("samples", ex.samples, 2, 1000001);
 
   const json& runs = top.raw("runs");

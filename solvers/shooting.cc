@@ -22,7 +22,10 @@ class Shooter {
         sensitive_(*problem.metric, true),
         plain_(*problem.metric, false),
         y_sensitive_(sensitive_.dimension()),
-        y_plain_(plain_.dimension()) {}
+        y_plain_(plain_.dimension()),
+        G_start_(n_, n_) {
+    problem.metric->tensor(problem.q_start, G_start_);
+  }
 
   /// R = q(1; v0) − q_goal and, when `jacobian` is given, ∂R/∂v0 = Sq(1).
   /// False when the integration failed; `failure` and `message` then say how.
@@ -58,11 +61,9 @@ class Shooter {
   /// |s(1) − s(0)| / s(0) for the speed s = q̇ᵀ G q̇, constant along an exact geodesic: an
   /// a-posteriori check that the integrator resolved the shot.
   double relative_speed_drift(VecIn v0, VecIn q1, VecIn v1) const {
-    const Metric& metric = *problem_.metric;
+    const double s0 = v0.dot(G_start_ * v0);
     Mat G(n_, n_);
-    metric.tensor(problem_.q_start, G);
-    const double s0 = v0.dot(G * v0);
-    metric.tensor(q1, G);
+    problem_.metric->tensor(q1, G);
     const double s1 = v1.dot(G * v1);
     return s0 > 0.0 ? std::abs(s1 - s0) / s0 : std::abs(s1);
   }
@@ -142,6 +143,7 @@ class Shooter {
   int n_;
   GeodesicOde sensitive_, plain_;
   Eigen::VectorXd y_sensitive_, y_plain_;
+  Mat G_start_;  // G(q_start), the same for every shot
 };
 
 std::string brief(const char* what, int iterations, double error) {
