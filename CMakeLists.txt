@@ -15,8 +15,7 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
-# Ipopt and SUNDIALS are the collocation and CVODE back ends; they are located here so that a
-# missing install fails at configure time rather than in a later build.
+# Ipopt (collocation) and SUNDIALS CVODES (the cvode integrator).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SUNDIALS 6.4 REQUIRED)
 
@@ -28,25 +27,21 @@ add_custom_target(geo_version
           -P ${CMAKE_SOURCE_DIR}/core/version.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cc)
 
-add_library(geo_core STATIC
-  core/params.cc
-  core/status.cc
-  robots/paper_mobile_3r.cc
-  robots/registry.cc
-  metrics/christoffel.cc
-  metrics/arc_length.cc
-  metrics/registry.cc
-  solvers/geodesic_ode.cc
-  solvers/rk4.cc
-  solvers/shooting.cc
-  solvers/registry.cc
-  experiments/experiment.cc
-  experiments/measures.cc
-  experiments/machine.cc
-  ${CMAKE_BINARY_DIR}/generated/version.cc)
+# One file per metric, integrator, solver or robot: the sources of each part are globbed, so a
+# new one needs no edit here (only its registration).
+file(GLOB GEO_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/core/*.cc
+  ${CMAKE_SOURCE_DIR}/robots/*.cc
+  ${CMAKE_SOURCE_DIR}/metrics/*.cc
+  ${CMAKE_SOURCE_DIR}/solvers/*.cc
+  ${CMAKE_SOURCE_DIR}/experiments/*.cc)
+list(REMOVE_ITEM GEO_SOURCES ${CMAKE_SOURCE_DIR}/experiments/main.cc)
+add_library(geo_core STATIC ${GEO_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cc)
 add_dependencies(geo_core geo_version)
 target_include_directories(geo_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT)
 target_compile_options(geo_core PRIVATE ${GEO_WARNINGS})
 
 add_executable(geodesic experiments/main.cc)

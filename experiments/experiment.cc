@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "core/version.h"
 #include "experiments/machine.h"
@@ -158,6 +159,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   problem.metric = ex.metric.get();
   problem.q_start = ex.q_start;
   problem.q_goal = ex.q_goal;
+  std::tie(problem.lower, problem.upper) = ex.robot->joint_limits();
   problem.t_samples.resize(static_cast<size_t>(ex.samples));
   for (int i = 0; i < ex.samples; ++i) {
     problem.t_samples[static_cast<size_t>(i)] = static_cast<double>(i) / (ex.samples - 1);
@@ -172,6 +174,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     out.task = task_points(ex.robot->task_map(), out.bvp.trajectory.q);
     out.measures = compute_measures(*ex.metric, out.bvp.trajectory, out.task, ex.q_goal);
     out.has_measures = true;
+    out.report = ex.robot->trajectory_report(out.bvp.trajectory.q, out.bvp.trajectory.qd);
   }
   return out;
 }
@@ -195,6 +198,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
     run["iterations"] = o.bvp.iterations;
     run["rhs_evaluations"] = o.bvp.rhs_evaluations;
     run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
+    run["statistics"] = o.bvp.statistics;
     if (o.has_measures) {
       const Measures& m = o.measures;
       run["measures"] = {{"boundary_error", finite_or_null(m.boundary_error)},
@@ -203,6 +207,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
                          {"energy", finite_or_null(m.energy)},
                          {"speed_variation", finite_or_null(m.speed_variation)},
                          {"max_jerk", finite_or_null(m.max_jerk)}};
+      for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
       const Trajectory& t = o.bvp.trajectory;
       run["trajectory"] = {{"t", t.t},
                            {"q", matrix_rows(t.q)},

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,7 +43,8 @@ struct RunOutcome {
   BvpResult bvp;
   bool has_measures = false;
   Measures measures;
-  Eigen::MatrixXd task;  ///< task point at each sample
+  Eigen::MatrixXd task;                  ///< task point at each sample
+  std::map<std::string, double> report;  ///< RobotModel::trajectory_report, added to measures
 };
 
 /// Reports progress: after each solver iteration of a run, and after each run.

@@ -38,6 +38,16 @@ std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
   p.y = params.number("y", p.y);
   p.z = params.number("z", p.z);
   p.phi = params.number("phi", p.phi);
+  if (params.has("lower") || params.has("upper")) {
+    p.lower = params.vector("lower", 3);
+    p.upper = params.vector("upper", 3);
+    for (int i = 0; i < 3; ++i)
+      if (!(p.lower[i] < p.upper[i]))
+        throw ConfigError(params.field("upper"), "expected upper[" + std::to_string(i) +
+                                                     "] > lower[" + std::to_string(i) + "], got " +
+                                                     std::to_string(p.upper[i]) +
+                                                     " <= " + std::to_string(p.lower[i]));
+  }
   return std::make_unique<PaperMobile3r>(p);
 }
 

@@ -18,6 +18,7 @@ struct PaperMobile3rParams {
   double d = 1.0, h = 1.0;                      // arm base offset in the platform frame, eq (9)
   double l2 = 1.0, l3 = 1.0;                    // link lengths (the paper's a2, a3)
   double x = 0.0, y = 0.0, z = 0.0, phi = 0.0;  // platform pose, eq (8)
+  Eigen::VectorXd lower, upper;                 // joint limits (rad), or empty: none
 };
 
 class PaperMobile3r final : public RobotModel, public TaskMap {
@@ -40,6 +41,10 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
                               const std::map<std::string, std::string>& branch) const override;
   /// Moves θ1 and θ2 by multiples of 2π towards the reference; θ3 keeps the sign of its branch.
   Vec nearest_equivalent(VecIn q, VecIn reference) const override;
+  /// The `lower`/`upper` parameters (the paper gives none).
+  std::pair<Eigen::VectorXd, Eigen::VectorXd> joint_limits() const override {
+    return {params_.lower, params_.upper};
+  }
 
   // TaskMap: the end-effector position.
   int task_dim() const override { return 3; }

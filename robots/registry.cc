@@ -1,16 +1,24 @@
 #include "robots/paper_mobile_3r.h"
 #include "robots/robot_model.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace geo {
 
+const TaskMap& RobotModel::mass_point(int i) const {
+  throw std::out_of_range("robot model " + std::string(name()) + " has no mass point " +
+                          std::to_string(i));
+}
+
 const RobotRegistry& robot_registry() {
-  static const RobotRegistry registry(
-      "robot model",
-      {
-          {"paper_mobile_3r",
-           "the paper's 3R arm on a fixed platform, eq (17); params d, h, l2, l3, x, y, z, phi",
-           &PaperMobile3r::from_params},
-      });
+  static const RobotRegistry registry("robot model",
+                                      {
+                                          {"paper_mobile_3r",
+                                           "the paper's 3R arm on a fixed platform, eq (17); "
+                                           "params d, h, l2, l3, x, y, z, phi, lower, upper",
+                                           &PaperMobile3r::from_params},
+                                      });
   return registry;
 }
 

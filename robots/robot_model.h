@@ -4,6 +4,10 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "core/registry.h"
 #include "core/types.h"
@@ -61,6 +65,22 @@ class RobotModel {
   /// multiples of 2π. IK goals go through it, so that a plan between two IK solutions does not
   /// sweep a joint the long way round. The default changes nothing.
   virtual Vec nearest_equivalent(VecIn q, VecIn /*reference*/) const { return q; }
+
+  /// Joint limits (lower, upper), or empty vectors when the model has none.
+  virtual std::pair<Eigen::VectorXd, Eigen::VectorXd> joint_limits() const { return {}; }
+
+  /// Point masses of the model (paper assumption e): mass_point(i) is the map from q to the
+  /// position of point i. The kinetic-energy metric is Σ mᵢ Jᵢᵀ Jᵢ over them.
+  virtual int mass_point_count() const { return 0; }
+  virtual const TaskMap& mass_point(int i) const;
+
+  /// Model-specific figures about a planned trajectory (q and q̇ at equally spaced t on
+  /// [0, 1]), by name, for the result's `measures` (e.g. where the real nonholonomic platform
+  /// ends up). The default reports nothing.
+  virtual std::map<std::string, double> trajectory_report(const Eigen::MatrixXd& /*q*/,
+                                                          const Eigen::MatrixXd& /*qd*/) const {
+    return {};
+  }
 };
 
 using RobotRegistry = Registry<RobotModel, Params&>;

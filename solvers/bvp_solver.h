@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,6 +21,9 @@ struct BvpProblem {
   Eigen::VectorXd q_start, q_goal;
   /// Times at which the solution is reported in BvpResult::trajectory; empty for none.
   std::vector<double> t_samples;
+  /// Joint limits, when the robot model has them (empty otherwise): strategies that can
+  /// impose bounds (collocation) do; the others report a violation in their message.
+  Eigen::VectorXd lower, upper;
   /// Called after each iteration with its number and the boundary error reached (optional;
   /// for progress reports on long solves).
   std::function<void(int iteration, double boundary_error)> on_iteration;
@@ -41,6 +45,9 @@ struct BvpResult {
   double solve_time_s = 0.0;         ///< wall time of the solve, excluding the sampling pass
   double boundary_error = 0.0;       ///< max |q(1) − q_goal| of the last iterate
   Eigen::VectorXd initial_velocity;  ///< q̇(0) of the last iterate
+  /// Strategy- and integrator-specific counters (integrator steps, error-test failures,
+  /// optimiser statistics...), by name; written to the run's `statistics` in the result.
+  std::map<std::string, double> statistics;
   /// The last iterate at BvpProblem::t_samples; empty when it could not be sampled.
   Trajectory trajectory;
 };

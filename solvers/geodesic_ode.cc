@@ -2,19 +2,58 @@
 
 namespace geo {
 
-GeodesicOde::GeodesicOde(const Metric& metric, bool with_sensitivities)
+namespace {
+int count(GeodesicOde::Sensitivity s, int n) {
+  switch (s) {
+    case GeodesicOde::Sensitivity::kNone:
+      return 0;
+    case GeodesicOde::Sensitivity::kVelocity:
+      return n;
+    case GeodesicOde::Sensitivity::kState:
+      return 2 * n;
+  }
+  return 0;
+}
+}  // namespace
+
+GeodesicOde::GeodesicOde(const Metric& metric, Sensitivity sensitivity)
     : metric_(metric),
       n_(metric.dimension()),
-      with_sensitivities_(with_sensitivities),
-      dimension_(with_sensitivities ? 2 * n_ + 2 * n_ * n_ : 2 * n_) {}
+      k_(count(sensitivity, n_)),
+      dimension_(2 * n_ * (k_ + 1)),
+      identity_(Mat::Identity(n_, n_)),
+      zero_(Mat::Zero(n_, n_)) {}
 
 void GeodesicOde::initial_state(VecIn q0, VecIn v0, VecOut y) const {
   y.head(n_) = q0;
   y.segment(n_, n_) = v0;
-  if (with_sensitivities_) {
-    y.segment(2 * n_, n_ * n_).setZero();
-    Eigen::Map<Eigen::MatrixXd>(y.data() + 2 * n_ + n_ * n_, n_, n_).setIdentity();
+  if (k_ == 0) return;
+  Eigen::Map<Eigen::MatrixXd> S(y.data() + 2 * n_, 2 * n_, k_);
+  S.setZero();
+  if (k_ == n_) {
+    S.bottomRows(n_).setIdentity();
+  } else {
+    S.setIdentity();
   }
+}
+
+Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> GeodesicOde::sensitivity_q(
+    VecIn y) const {
+  return {y.data() + 2 * n_, n_, k_, Eigen::OuterStride<>(2 * n_)};
+}
+
+Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> GeodesicOde::sensitivity_v(
+    VecIn y) const {
+  return {y.data() + 3 * n_, n_, k_, Eigen::OuterStride<>(2 * n_)};
+}
+
+int GeodesicOde::fail(double t, VecIn q) {
+  if (!singular_) {
+    singular_ = true;
+    singular_t_ = t;
+    singular_q_ = q;
+  }
+  return -1;
 }
 
 int GeodesicOde::rhs(double t, VecIn y, VecOut ydot) {
@@ -22,24 +61,38 @@ int GeodesicOde::rhs(double t, VecIn y, VecOut ydot) {
   const auto v = y.segment(n_, n_);
   ydot.head(n_) = v;
   bool ok;
-  if (with_sensitivities_) {
-    const int nn = n_ * n_;
-    const Eigen::Map<const Eigen::MatrixXd> Sq(y.data() + 2 * n_, n_, n_);
-    const Eigen::Map<const Eigen::MatrixXd> Sv(y.data() + 2 * n_ + nn, n_, n_);
-    ydot.segment(2 * n_, nn) = y.segment(2 * n_ + nn, nn);
-    Eigen::Map<Eigen::MatrixXd> dSv(ydot.data() + 2 * n_ + nn, n_, n_);
-    ok = metric_.acceleration_tangent(q, v, Sq, Sv, ydot.segment(n_, n_), dSv);
+  if (k_ > 0) {
+    // δq̇_i = δv_i, for every i at once; δv̇_i from the tangent map.
+    Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> dSq(ydot.data() + 2 * n_, n_, k_,
+                                                             Eigen::OuterStride<>(2 * n_));
+    Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> dSv(ydot.data() + 3 * n_, n_, k_,
+                                                             Eigen::OuterStride<>(2 * n_));
+    dSq = sensitivity_v(y);
+    ok = metric_.acceleration_tangent(q, v, sensitivity_q(y), sensitivity_v(y),
+                                      ydot.segment(n_, n_), dSv);
   } else {
     ok = metric_.acceleration(q, v, ydot.segment(n_, n_));
   }
-  if (!ok) {
-    if (!singular_) {
-      singular_ = true;
-      singular_t_ = t;
-      singular_q_ = q;
-    }
-    return -1;
-  }
+  return ok ? 0 : fail(t, q);
+}
+
+int GeodesicOde::base_rhs(double t, VecIn x, VecOut xdot) {
+  xdot.head(n_) = x.segment(n_, n_);
+  return metric_.acceleration(x.head(n_), x.segment(n_, n_), xdot.segment(n_, n_))
+             ? 0
+             : fail(t, x.head(n_));
+}
+
+int GeodesicOde::base_jacobian(double t, VecIn x, MatOut jac) {
+  Vec a(n_);
+  jac.topLeftCorner(n_, n_).setZero();
+  jac.topRightCorner(n_, n_).setIdentity();
+  // Columns of ∂a/∂q are the tangent along unit δq, of ∂a/∂v along unit δv.
+  if (!metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), identity_, zero_, a,
+                                    jac.bottomLeftCorner(n_, n_)) ||
+      !metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), zero_, identity_, a,
+                                    jac.bottomRightCorner(n_, n_)))
+    return fail(t, x.head(n_));
   return 0;
 }
 

@@ -16,6 +16,21 @@ class OdeSystem {
   virtual ~OdeSystem() = default;
   virtual int dimension() const = 0;
   virtual int rhs(double t, VecIn y, VecOut ydot) = 0;
+
+  /// Variational structure, for integrators that treat sensitivities specially (CVODES forward
+  /// sensitivities). A system with k = sensitivity_count() > 0 has the state
+  ///   y = (x, s_1, ..., s_k),  ẋ = f(t, x),  ṡ_i = ∂f/∂x(t, x) s_i,
+  /// with x of size base_dimension() and dimension() = (k + 1) base_dimension(); rhs() gives the
+  /// whole of ẏ. The default is a plain system (k = 0).
+  virtual int sensitivity_count() const { return 0; }
+  int base_dimension() const { return dimension() / (sensitivity_count() + 1); }
+  /// True when base_jacobian() is implemented.
+  virtual bool has_jacobian() const { return false; }
+  /// The exact ∂f/∂x at (t, x), base_dimension() square; same return contract as rhs().
+  virtual int base_jacobian(double /*t*/, VecIn /*x*/, MatOut /*jac*/) { return -1; }
+  /// ẋ = f(t, x) of the base system alone (x of size base_dimension()); for a plain system it
+  /// is rhs().
+  virtual int base_rhs(double t, VecIn x, VecOut xdot) { return rhs(t, x, xdot); }
 };
 
 /// Receives the solution at each requested output time, with ẏ = F(t, y) there.
@@ -33,7 +48,10 @@ struct IntegrationResult {
   std::string message;  ///< empty on success
   double t_reached = 0.0;
   long steps = 0;
-  long rhs_evaluations = 0;
+  long rhs_evaluations = 0;            ///< calls of OdeSystem::rhs / base_rhs
+  long jacobian_evaluations = 0;       ///< calls of OdeSystem::base_jacobian
+  long error_test_failures = 0;        ///< rejected steps (adaptive integrators)
+  long nonlinear_solver_failures = 0;  ///< corrector convergence failures (implicit methods)
   bool ok() const { return status == IntegrationStatus::kSuccess; }
 };
 

@@ -19,8 +19,8 @@ class Shooter {
       : problem_(problem),
         integrator_(integrator),
         n_(problem.metric->dimension()),
-        sensitive_(*problem.metric, true),
-        plain_(*problem.metric, false),
+        sensitive_(*problem.metric, GeodesicOde::Sensitivity::kVelocity),
+        plain_(*problem.metric, GeodesicOde::Sensitivity::kNone),
         y_sensitive_(sensitive_.dimension()),
         y_plain_(plain_.dimension()),
         G_start_(n_, n_) {
@@ -36,7 +36,7 @@ class Shooter {
     ode.initial_state(problem_.q_start, v0, y);
     const double ends[2] = {0.0, 1.0};
     const IntegrationResult r = integrator_.integrate(ode, ends, y, nullptr);
-    rhs_evaluations += r.rhs_evaluations;
+    count(r);
     if (!r.ok()) {
       if (ode.hit_singularity()) {
         std::ostringstream msg;
@@ -52,7 +52,7 @@ class Shooter {
     }
     residual = y.head(n_) - problem_.q_goal;
     if (jacobian != nullptr) {
-      *jacobian = Eigen::Map<const Eigen::MatrixXd>(y.data() + 2 * n_, n_, n_);
+      *jacobian = ode.sensitivity_q(y);
     }
     speed_drift = relative_speed_drift(v0, y.head(n_), y.segment(n_, n_));
     return true;
@@ -132,7 +132,18 @@ class Shooter {
     return true;
   }
 
-  long rhs_evaluations = 0;
+  /// Adds one integration's counters to the solve's.
+  void count(const IntegrationResult& r) {
+    rhs_evaluations += r.rhs_evaluations;
+    integrator_steps += r.steps;
+    jacobian_evaluations += r.jacobian_evaluations;
+    error_test_failures += r.error_test_failures;
+    nonlinear_solver_failures += r.nonlinear_solver_failures;
+    ++integrations;
+  }
+
+  long rhs_evaluations = 0, integrator_steps = 0, jacobian_evaluations = 0, error_test_failures = 0,
+       nonlinear_solver_failures = 0, integrations = 0;
   double speed_drift = 0.0;  ///< of the last successful shot
   SolveStatus failure = SolveStatus::kNotRun;
   std::string message;
@@ -246,6 +257,13 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     result.initial_velocity = v;
     result.message = std::move(message);
     result.rhs_evaluations = shooter.rhs_evaluations;
+    result.statistics = {
+        {"integrations", static_cast<double>(shooter.integrations)},
+        {"integrator_steps", static_cast<double>(shooter.integrator_steps)},
+        {"jacobian_evaluations", static_cast<double>(shooter.jacobian_evaluations)},
+        {"error_test_failures", static_cast<double>(shooter.error_test_failures)},
+        {"nonlinear_solver_failures", static_cast<double>(shooter.nonlinear_solver_failures)},
+    };
     result.solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };

@@ -279,8 +279,9 @@ class Store final : public OdeObserver {
 TEST(Allocation, Rk4GeodesicIntegrationDoesNotAllocateAfterWarmUp) {
   const PaperCase c;
   const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
-  for (bool sensitivities : {true, false}) {
-    SCOPED_TRACE(sensitivities ? "with sensitivities" : "plain");
+  using S = GeodesicOde::Sensitivity;
+  for (S sensitivities : {S::kVelocity, S::kState, S::kNone}) {
+    SCOPED_TRACE(static_cast<int>(sensitivities));
     GeodesicOde ode(c.metric, sensitivities);
     Rk4 rk4(400);
     Eigen::VectorXd y(ode.dimension());
