@@ -1,8 +1,9 @@
 # Unit and end-to-end tests; every test asserts mathematics or the documented CLI contract.
-add_executable(geo_tests
-  test_metrics.cc
-  test_integrators.cc
-  test_shooting.cc)
+# Every tests/test_*.cc but the two special binaries below goes into geo_tests.
+file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
+list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc)
+add_executable(geo_tests ${GEO_TEST_SOURCES})
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(geo_tests)
