@@ -20,6 +20,7 @@ class ArcLengthMetric final : public Metric {
 
   std::string_view name() const override { return "arc_length"; }
   int dimension() const override { return task_.dof(); }
+  bool straight_line_geodesics() const override { return task_.task_dim() == task_.dof(); }
   void tensor(VecIn q, MatOut G) const override;
   /// ∂_k G = (∂_k J)ᵀ J + Jᵀ ∂_k J, exact from the task map's second derivatives.
   void tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const override;

@@ -39,6 +39,11 @@ class Metric {
   virtual bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
                                     MatOut da) const = 0;
 
+  /// True for pullbacks of a Euclidean task metric through a square task map (arc length):
+  /// their geodesics are straight task-space lines at constant speed, so q(t) =
+  /// IK(p₀ + t (p₁ − p₀)) is a closed-form reference for every solver.
+  virtual bool straight_line_geodesics() const { return false; }
+
   /// Threshold on the reciprocal condition number of G below which G counts as singular.
   double singular_rcond() const { return singular_rcond_; }
   void set_singular_rcond(double rcond) { singular_rcond_ = rcond; }

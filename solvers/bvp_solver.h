@@ -57,6 +57,8 @@ class BvpSolver {
   virtual ~BvpSolver() = default;
   virtual std::string_view name() const = 0;
   virtual BvpResult solve(const BvpProblem& problem) = 0;
+  /// False for strategies that do not integrate (collocation): a run then takes no integrator.
+  virtual bool uses_integrator() const { return true; }
 };
 
 /// Factories receive the `bvp` object, the joint-space dimension and the run's integrator.
