@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make pkg-config git libeigen3-dev libsundials-dev coinor-libipopt-dev
-          nlohmann-json3-dev libbenchmark-dev libgtest-dev libcli11-dev python3)
+          nlohmann-json3-dev libbenchmark-dev libgtest-dev libcli11-dev python3
+          python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
