@@ -329,14 +329,20 @@ def platform_path(doc, items, default, out_dir, filename, written):
 # ---------------------------------------------------------------- sweep frontier
 
 
+def sweep_value(run):
+    """The swept value of a run: the first entry of its `sweep` object ({"steps": 25})."""
+    swept = run.get("sweep")
+    if isinstance(swept, dict) and swept:
+        return next(iter(swept.items()))
+    return None, None
+
+
 def sweep_text(run):
-    value = run.get("sweep_value")
-    if value is None:
+    swept = run.get("sweep")
+    if not isinstance(swept, dict) or not swept:
         return run["label"]
-    if isinstance(value, float):
-        value = f"{value:g}"
-    param = run.get("sweep_param")
-    return f"{param}={value}" if param else str(value)
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                     for k, v in swept.items())
 
 
 def frontier(doc, path, out_dir, filename, written):
@@ -361,7 +367,7 @@ def frontier(doc, path, out_dir, filename, written):
     fig, ax = plt.subplots(figsize=(8, 6), constrained_layout=True)
     markers = "osD^v<>ph*"
     for k, (group, pts) in enumerate(groups.items()):
-        vals = [p[2].get("sweep_value") for p in pts]
+        vals = [sweep_value(p[2])[1] for p in pts]
         if all(isinstance(v, (int, float)) for v in vals):
             pts = [p for _, p in sorted(zip(vals, pts), key=lambda z: z[0])]
         else:
