@@ -3,70 +3,53 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "metrics/pullback.h"
+
 namespace geo {
 
 namespace {
 
-constexpr int bound(int size, int max) { return size == Eigen::Dynamic ? max : size; }
-
-/// The pullback geodesic spray for a task map with m outputs and n joints, at compile-time
-/// sizes when known (M = N = 3 for the paper's arm) so that Eigen unrolls the small products.
+/// The pullback geodesic spray for a task map with m outputs and n joints (pullback::Sizes).
 /// When J is square, G a = −Jᵀ h is equivalent to J a = −h, which is solved directly: its
 /// condition number is that of J, not of JᵀJ, the square of it.
 template <int M, int N>
 struct Pullback {
-  using VecN = Eigen::Matrix<double, N, 1, 0, bound(N, kMaxDof), 1>;
-  using MatN = Eigen::Matrix<double, N, N, 0, bound(N, kMaxDof), bound(N, kMaxDof)>;
-  using VecM = Eigen::Matrix<double, M, 1, 0, bound(M, kMaxTask), 1>;
-  using MatMN = Eigen::Matrix<double, M, N, 0, bound(M, kMaxTask), bound(N, kMaxDof)>;
+  using S = pullback::Sizes<M, N>;
+  using VecN = typename S::VecN;
+  using MatN = typename S::MatN;
+  using VecM = typename S::VecM;
+  using MatMN = typename S::MatMN;
 
   int n = 0;
   bool square = false;
-  MatMN J, J_dot;  // J̇ = Σ_k v_k ∂_k J
-  std::array<MatMN, bound(N, kMaxDof)> dJ;
-  VecN v, a;
-  VecM h;           // J̇ v
+  pullback::VelocityJet<M, N> jet_v;  // J, ∂J, J̇ = Σ_k v_k ∂_k J and h = J̇ v
+  VecN a;
   VecM task_accel;  // J a + h: zero when J is square, kept otherwise
   Eigen::LLT<MatN> llt;
   Eigen::PartialPivLU<MatN> lu;
-
-  /// Small fixed sizes get the exact 1-norm reciprocal condition number of G from its
-  /// closed-form inverse; others Eigen's LLT estimate of the same quantity.
-  static constexpr bool kClosedFormRcond = N != Eigen::Dynamic && N <= 4;
 
   /// Loads the jet and velocity, tests G = JᵀJ for singularity and solves G a = −Jᵀ h.
   /// False if G is singular.
   bool solve(const TaskJet& jet, VecIn v_in, double singular_rcond) {
     n = static_cast<int>(v_in.size());
-    J = jet.J;
-    v = v_in;
+    const VecN v = v_in;
+    jet_v.load(jet, v);
+    const MatMN& J = jet_v.J;
     square = J.rows() == J.cols();
-    J_dot.setZero(J.rows(), n);
-    for (int k = 0; k < n; ++k) {
-      dJ[k] = jet.dJ[k];
-      J_dot += v[k] * dJ[k];
-    }
-    h.noalias() = J_dot * v;
     const MatN G = J.transpose() * J;
-    if (!square || !kClosedFormRcond) {
+    if (!square || !S::kClosedFormRcond) {
       llt.compute(G);
       if (llt.info() != Eigen::Success) return false;
     }
-    double rcond;
-    if constexpr (kClosedFormRcond) {
-      const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
-      rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
-    } else {
-      rcond = llt.rcond();
-    }
+    const double rcond = pullback::reciprocal_condition<N>(G, llt);
     if (!(rcond >= singular_rcond)) return false;
     if (square) {
       lu.compute(J);
-      a = -lu.solve(h);
+      a = -lu.solve(jet_v.h);
       task_accel.setZero(J.rows());
     } else {
-      a = -llt.solve(J.transpose() * h);
-      task_accel.noalias() = J * a + h;
+      a = -llt.solve(J.transpose() * jet_v.h);
+      task_accel.noalias() = J * a + jet_v.h;
     }
     return true;
   }
@@ -75,10 +58,11 @@ struct Pullback {
   ///   G δa = −δJᵀ (J a + h) − Jᵀ (δJ a + T δq + 2 J̇ δv),  δJ = Σ_k δq_k ∂_k J,
   /// which for square J is J δa = −(δJ a + T δq + 2 J̇ δv).
   void tangent(const MatMN& T, const VecN& dq, const VecN& dv, VecN& da) const {
-    MatMN dJ_dir = dq[0] * dJ[0];
-    for (int k = 1; k < n; ++k) dJ_dir += dq[k] * dJ[k];
+    const MatMN& J = jet_v.J;
+    MatMN dJ_dir = dq[0] * jet_v.dJ[0];
+    for (int k = 1; k < n; ++k) dJ_dir += dq[k] * jet_v.dJ[k];
     VecM task_rhs = T * dq;
-    task_rhs.noalias() += 2.0 * (J_dot * dv);
+    task_rhs.noalias() += 2.0 * (jet_v.J_dot * dv);
     task_rhs.noalias() += dJ_dir * a;
     if (square) {
       da = -lu.solve(task_rhs);
@@ -138,13 +122,12 @@ void ArcLengthMetric::tensor(VecIn q, MatOut G) const {
 }
 
 void ArcLengthMetric::tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const {
+  const int n = task_.dof();
   TaskJet jet;
   task_.evaluate(q, jet);
-  G.noalias() = jet.J.transpose() * jet.J;
-  for (int k = 0; k < task_.dof(); ++k) {
-    dG[k].noalias() = jet.dJ[k].transpose() * jet.J;
-    dG[k] += dG[k].transpose().eval();
-  }
+  G.setZero();
+  for (int k = 0; k < n; ++k) dG[k].setZero(n, n);
+  pullback::add_pullback(jet, 1.0, n, G, &dG);
 }
 
 bool ArcLengthMetric::acceleration(VecIn q, VecIn v, VecOut a) const {

@@ -9,7 +9,7 @@
 
 namespace geo {
 
-struct PaperMobile3r::Trig {
+struct PaperArmPoint::Trig {
   // Derivative cycles: d^k cos(x) = C[k & 3] with C = (c, −s, −c, s), d^k sin(x) = C[(k + 3) & 3].
   double C1[4] = {}, C2[4] = {}, C23[4] = {};
   explicit Trig(VecIn q) {
@@ -23,10 +23,32 @@ struct PaperMobile3r::Trig {
   }
 };
 
+PaperArmPoint::PaperArmPoint(const PaperMobile3rParams& params, double l2, double l3)
+    : l2_(l2),
+      l3_(l3),
+      world_R_platform_(Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
+      shoulder_(Eigen::Vector3d(params.x, params.y, params.z) +
+                world_R_platform_ * Eigen::Vector3d(-params.d, 0.0, params.h)),
+      rotated_(params.phi != 0.0) {}
+
 PaperMobile3r::PaperMobile3r(const PaperMobile3rParams& params)
     : params_(params),
-      world_R_platform_(Eigen::AngleAxisd(params.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix()),
-      rotated_(params.phi != 0.0) {}
+      link1_end_(params, 0.0, 0.0),
+      elbow_(params, params.l2, 0.0),
+      end_effector_(params, params.l2, params.l3) {}
+
+const TaskMap& PaperMobile3r::mass_point(int i) const {
+  switch (i) {
+    case 0:
+      return link1_end_;
+    case 1:
+      return elbow_;
+    case 2:
+      return *this;
+    default:
+      return RobotModel::mass_point(i);
+  }
+}
 
 std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
   PaperMobile3rParams p;
@@ -51,40 +73,35 @@ std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
   return std::make_unique<PaperMobile3r>(p);
 }
 
-Eigen::Vector3d PaperMobile3r::shoulder() const {
-  return Eigen::Vector3d(params_.x, params_.y, params_.z) +
-         world_R_platform_ * Eigen::Vector3d(-params_.d, 0.0, params_.h);
-}
-
 // Every partial derivative of eq (17) has a closed form: with r = l2 c2 + l3 c23 and
 // z = l2 s2 + l3 s23, p_x = c1 r, p_y = s1 r, p_z = z (platform frame), and the derivatives of
 // cos and sin cycle with period 4.
-Eigen::Vector3d PaperMobile3r::partial(const Trig& t, int a1, int a2, int a3) const {
-  const double l2 = params_.l2, l3 = params_.l3;
+Eigen::Vector3d PaperArmPoint::partial(const Trig& t, int a1, int a2, int a3) const {
+  const double l2 = l2_, l3 = l3_;
   const int k23 = a2 + a3;
   const double r = (a3 == 0 ? l2 * t.C2[a2 & 3] : 0.0) + l3 * t.C23[k23 & 3];
   const double z = (a3 == 0 ? l2 * t.C2[(a2 + 3) & 3] : 0.0) + l3 * t.C23[(k23 + 3) & 3];
   return Eigen::Vector3d(t.C1[a1 & 3] * r, t.C1[(a1 + 3) & 3] * r, a1 == 0 ? z : 0.0);
 }
 
-void PaperMobile3r::to_world(TaskMat& M) const {
+void PaperArmPoint::to_world(TaskMat& M) const {
   if (rotated_) M = world_R_platform_ * M;
 }
 
-void PaperMobile3r::evaluate(VecIn q, TaskJet& jet) const { fill_jet(Trig(q), jet); }
+void PaperArmPoint::evaluate(VecIn q, TaskJet& jet) const { fill_jet(Trig(q), jet); }
 
-void PaperMobile3r::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
+void PaperArmPoint::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
   fill_third(Trig(q), v, T);
 }
 
-void PaperMobile3r::evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
+void PaperArmPoint::evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
   const Trig t(q);
   fill_jet(t, jet);
   fill_third(t, v, T);
 }
 
-void PaperMobile3r::fill_jet(const Trig& t, TaskJet& jet) const {
-  jet.p = shoulder() + world_R_platform_ * partial(t, 0, 0, 0);
+void PaperArmPoint::fill_jet(const Trig& t, TaskJet& jet) const {
+  jet.p = shoulder_ + world_R_platform_ * partial(t, 0, 0, 0);
   jet.J.resize(3, 3);
   jet.J << partial(t, 1, 0, 0), partial(t, 0, 1, 0), partial(t, 0, 0, 1);
   to_world(jet.J);
@@ -101,7 +118,7 @@ void PaperMobile3r::fill_jet(const Trig& t, TaskJet& jet) const {
   for (int k = 0; k < 3; ++k) to_world(jet.dJ[k]);
 }
 
-void PaperMobile3r::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
+void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
   // The ten distinct third partials D[a1][a2] = ∂^a1_θ1 ∂^a2_θ2 ∂^(3−a1−a2)_θ3 f, and
   // T(:, k) = Σ_ij v_i v_j ∂_k ∂_i ∂_j f.
   Eigen::Vector3d D[4][4];
@@ -141,7 +158,7 @@ IkResult PaperMobile3r::inverse_kinematics(VecIn position,
   const Eigen::Vector3d p = position.head<3>();
   const Eigen::Vector3d s = shoulder();
   // Target relative to the shoulder, in the platform frame.
-  const Eigen::Vector3d a = world_R_platform_.transpose() * (p - s);
+  const Eigen::Vector3d a = end_effector_.world_R_platform().transpose() * (p - s);
   const double rho = std::hypot(a.x(), a.y());
   const double dist = a.norm();
   std::ostringstream msg;

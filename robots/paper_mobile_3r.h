@@ -21,6 +21,39 @@ struct PaperMobile3rParams {
   Eigen::VectorXd lower, upper;                 // joint limits (rad), or empty: none
 };
 
+/// A point of the arm: eq (17) for link lengths (l2, l3), in the world frame of the platform pose,
+/// with exact derivatives. The end effector takes the arm's (l2, l3), the elbow (l2, 0) and
+/// link 1's end (0, 0): it lies on the waist axis at the shoulder, a constant map.
+class PaperArmPoint final : public TaskMap {
+ public:
+  /// Takes the platform pose and arm offset from `params`, the link lengths from l2, l3.
+  PaperArmPoint(const PaperMobile3rParams& params, double l2, double l3);
+
+  /// The shoulder (joint 2 axis) in world coordinates.
+  const Eigen::Vector3d& shoulder() const { return shoulder_; }
+  const Eigen::Matrix3d& world_R_platform() const { return world_R_platform_; }
+
+  int dof() const override { return 3; }
+  int task_dim() const override { return 3; }
+  void evaluate(VecIn q, TaskJet& jet) const override;
+  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
+  void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override;
+
+ private:
+  struct Trig;
+  /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), platform frame.
+  Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
+  void fill_jet(const Trig& trig, TaskJet& jet) const;
+  void fill_third(const Trig& trig, VecIn v, TaskMat& T) const;
+  /// Rotates platform-frame columns into the world frame (a no-op when φ = 0).
+  void to_world(TaskMat& M) const;
+
+  double l2_, l3_;
+  Eigen::Matrix3d world_R_platform_;
+  Eigen::Vector3d shoulder_;
+  bool rotated_;  // φ ≠ 0: platform-frame derivatives need rotating
+};
+
 class PaperMobile3r final : public RobotModel, public TaskMap {
  public:
   explicit PaperMobile3r(const PaperMobile3rParams& params);
@@ -29,7 +62,7 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
 
   const PaperMobile3rParams& params() const { return params_; }
   /// The shoulder (joint 2 axis) in world coordinates, the centre of the reachable shell.
-  Eigen::Vector3d shoulder() const;
+  Eigen::Vector3d shoulder() const { return end_effector_.shoulder(); }
 
   // RobotModel
   std::string_view name() const override { return "paper_mobile_3r"; }
@@ -46,24 +79,24 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
     return {params_.lower, params_.upper};
   }
 
+  /// Paper assumption (e), masses at the link end points: 0 is link 1's end (on the waist axis,
+  /// at the shoulder: its Jacobian is zero), 1 the elbow, 2 the end effector (this task map).
+  int mass_point_count() const override { return 3; }
+  const TaskMap& mass_point(int i) const override;
+
   // TaskMap: the end-effector position.
   int task_dim() const override { return 3; }
-  void evaluate(VecIn q, TaskJet& jet) const override;
-  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
-  void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override;
+  void evaluate(VecIn q, TaskJet& jet) const override { end_effector_.evaluate(q, jet); }
+  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override {
+    end_effector_.third_derivative_vv(q, v, T);
+  }
+  void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override {
+    end_effector_.evaluate_with_third(q, v, jet, T);
+  }
 
  private:
-  struct Trig;
-  /// ∂^a1_θ1 ∂^a2_θ2 ∂^a3_θ3 of the arm point (without its constant offset), platform frame.
-  Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
-  void fill_jet(const Trig& trig, TaskJet& jet) const;
-  void fill_third(const Trig& trig, VecIn v, TaskMat& T) const;
-  /// Rotates platform-frame columns into the world frame (a no-op when φ = 0).
-  void to_world(TaskMat& M) const;
-
   PaperMobile3rParams params_;
-  Eigen::Matrix3d world_R_platform_;
-  bool rotated_;  // φ ≠ 0: platform-frame derivatives need rotating
+  PaperArmPoint link1_end_, elbow_, end_effector_;
 };
 
 }  // namespace geo

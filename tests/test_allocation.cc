@@ -21,6 +21,7 @@
 
 #include "metrics/arc_length.h"
 #include "metrics/christoffel.h"
+#include "metrics/kinetic_energy.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
@@ -260,6 +261,34 @@ TEST(Allocation, GeneralTaskMapPathDoesNotAllocate) {
     ok = metric.acceleration(q, v, a) && ok;
     ok = metric.acceleration_tangent(q, v, dq, dv, a, da) && ok;
     ok = christoffel_acceleration(metric, q, v, a) && ok;
+    count = counting.stop();
+  }
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(count, 0);
+}
+
+TEST(Allocation, KineticEnergyHotPathsDoNotAllocate) {
+  // The paper's arm (the 3 × 3 path) and the arm with its elbow locked (the general path).
+  const PaperCase c;
+  const tests::LockedElbowArm locked(PaperMobile3rParams{}, 0.8);
+  const KineticEnergyMetric paper(c.robot, Eigen::Vector3d::Ones());
+  const KineticEnergyMetric general(locked, Eigen::Vector3d(0.5, 1.0, 2.0));
+  SprayInputs in;
+  const Eigen::VectorXd q2 = Eigen::Vector2d(0.3, 0.4), v2 = Eigen::Vector2d(0.2, -0.1);
+  Eigen::VectorXd a2 = Eigen::VectorXd::Zero(2);
+  Eigen::MatrixXd dq2 = Eigen::MatrixXd::Zero(2, 2), dv2 = Eigen::MatrixXd::Identity(2, 2),
+                  da2(2, 2), G2(2, 2);
+  bool ok = true;
+  long count = 0;
+  {
+    Counting counting;
+    paper.tensor_derivatives(in.q, in.G, in.dG);
+    ok = paper.acceleration(in.q, in.v, in.a) && ok;
+    ok = paper.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da) && ok;
+    ok = christoffel_acceleration(paper, in.q, in.v, in.a) && ok;
+    general.tensor_derivatives(q2, G2, in.dG);
+    ok = general.acceleration(q2, v2, a2) && ok;
+    ok = general.acceleration_tangent(q2, v2, dq2, dv2, a2, da2) && ok;
     count = counting.stop();
   }
   EXPECT_TRUE(ok);

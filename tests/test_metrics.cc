@@ -28,7 +28,6 @@ namespace {
 
 using tests::away_from_singularities;
 using tests::central_difference;
-using tests::central_difference4;
 using tests::kEps;
 using tests::kFdTol;
 using tests::max_abs;
@@ -210,53 +209,14 @@ TEST(PaperMobile3r, PositionMatchesEq17) {
   }
 }
 
-/// The worst error, over 200 random arms and configurations, of an exact derivative of the task
-/// map against the central difference of `value(robot, q)` along each joint; `error(fd, jet, k)`
-/// scores joint k.
-template <class Value, class Error>
-double worst_derivative_error(unsigned seed, const Value& value, const Error& error) {
-  std::mt19937 rng(seed);
-  double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const PaperMobile3r robot(random_params(rng));
-    const Eigen::VectorXd q = random_angles(rng);
-    TaskJet jet;
-    robot.evaluate(q, jet);
-    const auto f = [&](const Eigen::VectorXd& x) { return value(robot, x); };
-    for (int k = 0; k < 3; ++k) {
-      worst = std::max(worst, error(central_difference(f, q, Eigen::VectorXd::Unit(3, k)), jet, k));
-    }
-  }
-  return worst;
-}
-
 TEST(PaperMobile3r, JacobianMatchesFiniteDifferencesOfPosition) {
-  const double worst = worst_derivative_error(
-      24,
-      [](const PaperMobile3r& robot, const Eigen::VectorXd& x) {
-        TaskJet j;
-        robot.evaluate(x, j);
-        return Eigen::VectorXd(j.p);
-      },
-      // Relative to 1 + |p|: the round-off of differencing p is ε |p| / h.
-      [](const Eigen::VectorXd& fd, const TaskJet& jet, int k) {
-        return (fd - jet.J.col(k)).norm() / (1.0 + jet.p.norm());
-      });
+  const double worst = tests::worst_jacobian_error(24, tests::end_effector);
   record("worst_relative_error", worst);
   EXPECT_LE(worst, kFdTol);
 }
 
 TEST(PaperMobile3r, SecondDerivativesMatchFiniteDifferencesOfJacobian) {
-  const double worst = worst_derivative_error(
-      124,
-      [](const PaperMobile3r& robot, const Eigen::VectorXd& x) {
-        TaskJet j;
-        robot.evaluate(x, j);
-        return Eigen::MatrixXd(j.J);
-      },
-      [](const Eigen::MatrixXd& fd, const TaskJet& jet, int k) {
-        return max_abs(fd - jet.dJ[k]) / (1.0 + max_abs(jet.J));
-      });
+  const double worst = tests::worst_second_derivative_error(124, tests::end_effector);
   record("worst_relative_error", worst);
   EXPECT_LE(worst, kFdTol);
 }
@@ -332,30 +292,7 @@ TEST(PaperMobile3r, SecondDerivativesSymmetric) {
 }
 
 TEST(PaperMobile3r, ThirdDerivativeMatchesFiniteDifferences) {
-  std::mt19937 rng(26);
-  double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const PaperMobile3r robot(random_params(rng));
-    const Eigen::VectorXd q = random_angles(rng);
-    const Eigen::VectorXd v = random_vector(rng);
-    // h(q) = Σ_k v_k ∂_k J v = Σ_ij ∂²f/∂q_i∂q_j v_i v_j.
-    const auto h = [&](const Eigen::VectorXd& x) {
-      TaskJet j;
-      robot.evaluate(x, j);
-      Eigen::VectorXd out = Eigen::VectorXd::Zero(3);
-      for (int k = 0; k < 3; ++k) out += v[k] * (j.dJ[k] * v);
-      return out;
-    };
-    TaskMat T;
-    robot.third_derivative_vv(q, v, T);
-    ASSERT_EQ(T.rows(), 3);
-    ASSERT_EQ(T.cols(), 3);
-    const double scale = 1.0 + h(q).norm();
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::VectorXd fd = central_difference(h, q, Eigen::VectorXd::Unit(3, k));
-      worst = std::max(worst, (fd - T.col(k)).norm() / scale);
-    }
-  }
+  const double worst = tests::worst_third_derivative_error(26, tests::end_effector);
   record("worst", worst);
   EXPECT_LE(worst, kFdTol);
 }
@@ -533,27 +470,12 @@ TEST(ArcLengthMetric, AccelerationTangentMatchesFiniteDifferences) {
     const Eigen::Vector3d v = random_vector(rng);
     // The shooting's columns (Sq, Sv) = (0, I) and (I, 0), then random directions.
     constexpr int kColumns = 8;
-    Eigen::MatrixXd dq(3, kColumns), dv(3, kColumns), da(3, kColumns);
+    Eigen::MatrixXd dq(3, kColumns), dv(3, kColumns);
     dq << Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Identity(), random_vector(rng),
         random_vector(rng);
     dv << Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Zero(), random_vector(rng),
         random_vector(rng);
-    Eigen::VectorXd a(3);
-    ASSERT_TRUE(metric.acceleration_tangent(q, v, dq, dv, a, da));
-    // a as a function of the stacked state x = (q, v).
-    const auto accel = [&](const Eigen::VectorXd& x) {
-      Eigen::VectorXd out(3);
-      EXPECT_TRUE(metric.acceleration(x.head(3), x.tail(3), out));
-      return out;
-    };
-    Eigen::VectorXd x(6);
-    x << q, v;
-    for (int c = 0; c < kColumns; ++c) {
-      Eigen::VectorXd dir(6);
-      dir << dq.col(c), dv.col(c);
-      const Eigen::VectorXd fd = central_difference4(accel, x, dir);
-      worst = std::max(worst, (fd - da.col(c)).norm() / (1.0 + da.col(c).norm() + a.norm()));
-    }
+    worst = std::max(worst, tests::tangent_error(metric, q, v, dq, dv));
   }
   record("worst", worst);
   EXPECT_LE(worst, kFdTol);
@@ -627,20 +549,7 @@ TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
     Eigen::VectorXd a_tangent(2);
     ASSERT_TRUE(metric.acceleration_tangent(q, v, dq, dv, a_tangent, da));
     ASSERT_LE((a_tangent - a).norm(), 1e-14 * (1.0 + a.norm()));
-    const auto accel = [&](const Eigen::VectorXd& x) {
-      Eigen::VectorXd out(2);
-      EXPECT_TRUE(metric.acceleration(x.head(2), x.tail(2), out));
-      return out;
-    };
-    Eigen::VectorXd x(4);
-    x << q, v;
-    for (int c = 0; c < 4; ++c) {
-      Eigen::VectorXd dir(4);
-      dir << dq.col(c), dv.col(c);
-      const Eigen::VectorXd fd = central_difference4(accel, x, dir);
-      worst_tangent =
-          std::max(worst_tangent, (fd - da.col(c)).norm() / (1.0 + da.col(c).norm() + a.norm()));
-    }
+    worst_tangent = std::max(worst_tangent, tests::tangent_error(metric, q, v, dq, dv));
 
     // Great circles: d²p/dt² = J a + J̇ v = −(|J v|² / ρ²) (p − shoulder).
     TaskJet jet;

@@ -2,6 +2,8 @@
 // reachable case (model.md Finding 1) and central finite differences.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -101,6 +103,122 @@ auto central_difference4(const F& f, const Eigen::VectorXd& x, const Eigen::Vect
   return (8.0 * (f(p1) - f(m1)) - (f(p2) - f(m2))) / (12.0 * h);
 }
 
+/// Selectors of a task map of the arm, for the derivative checks below.
+inline const TaskMap& end_effector(const PaperMobile3r& robot) { return robot; }
+
+/// The worst error, over 200 random arms and configurations, of an exact derivative of the task
+/// map `select(robot)` against the central difference of `value(map, q)` along each joint;
+/// `error(fd, jet, k)` scores joint k.
+template <class Select, class Value, class Error>
+double worst_derivative_error(unsigned seed, const Select& select, const Value& value,
+                              const Error& error) {
+  std::mt19937 rng(seed);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const PaperMobile3r robot(random_params(rng));
+    const TaskMap& map = select(robot);
+    const Eigen::VectorXd q = random_angles(rng);
+    TaskJet jet;
+    map.evaluate(q, jet);
+    const auto f = [&](const Eigen::VectorXd& x) { return value(map, x); };
+    for (int k = 0; k < 3; ++k) {
+      worst = std::max(worst, error(central_difference(f, q, Eigen::VectorXd::Unit(3, k)), jet, k));
+    }
+  }
+  return worst;
+}
+
+/// J against central differences of f, relative to 1 + |f| (the round-off of differencing f is
+/// ε |f| / h).
+template <class Select>
+double worst_jacobian_error(unsigned seed, const Select& select) {
+  return worst_derivative_error(
+      seed, select,
+      [](const TaskMap& map, const Eigen::VectorXd& x) {
+        TaskJet j;
+        map.evaluate(x, j);
+        return Eigen::VectorXd(j.p);
+      },
+      [](const Eigen::VectorXd& fd, const TaskJet& jet, int k) {
+        return (fd - jet.J.col(k)).norm() / (1.0 + jet.p.norm());
+      });
+}
+
+/// ∂J/∂q_k against central differences of J, relative to 1 + max |J|.
+template <class Select>
+double worst_second_derivative_error(unsigned seed, const Select& select) {
+  return worst_derivative_error(
+      seed, select,
+      [](const TaskMap& map, const Eigen::VectorXd& x) {
+        TaskJet j;
+        map.evaluate(x, j);
+        return Eigen::MatrixXd(j.J);
+      },
+      [](const Eigen::MatrixXd& fd, const TaskJet& jet, int k) {
+        return (fd - jet.dJ[k]).cwiseAbs().maxCoeff() / (1.0 + jet.J.cwiseAbs().maxCoeff());
+      });
+}
+
+/// third_derivative_vv against central differences of h(q) = Σ_ij ∂²f/∂q_i∂q_j v_i v_j, over
+/// 200 random arms, configurations and velocities, relative to 1 + |h|.
+template <class Select>
+double worst_third_derivative_error(unsigned seed, const Select& select) {
+  std::mt19937 rng(seed);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const PaperMobile3r robot(random_params(rng));
+    const TaskMap& map = select(robot);
+    const Eigen::VectorXd q = random_angles(rng);
+    const Eigen::VectorXd v = random_vector(rng);
+    const auto h = [&](const Eigen::VectorXd& x) {
+      TaskJet j;
+      map.evaluate(x, j);
+      Eigen::VectorXd out = Eigen::VectorXd::Zero(3);
+      for (int k = 0; k < 3; ++k) out += v[k] * (j.dJ[k] * v);
+      return out;
+    };
+    TaskMat T;
+    map.third_derivative_vv(q, v, T);
+    if (T.rows() != 3 || T.cols() != 3) return std::numeric_limits<double>::infinity();
+    const double scale = 1.0 + h(q).norm();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXd fd = central_difference(h, q, Eigen::VectorXd::Unit(3, k));
+      worst = std::max(worst, (fd - T.col(k)).norm() / scale);
+    }
+  }
+  return worst;
+}
+
+/// The worst error of metric.acceleration_tangent() at (q, v) along the columns of (dq, dv)
+/// against fourth-order central differences of acceleration() in the state x = (q, v),
+/// relative to 1 + |δa| + |a|; infinite where the metric refuses (q, v).
+inline double tangent_error(const Metric& metric, const Eigen::VectorXd& q,
+                            const Eigen::VectorXd& v, const Eigen::MatrixXd& dq,
+                            const Eigen::MatrixXd& dv) {
+  const auto n = q.size();
+  Eigen::VectorXd a(n);
+  Eigen::MatrixXd da(n, dq.cols());
+  if (!metric.acceleration_tangent(q, v, dq, dv, a, da)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  bool ok = true;
+  const auto accel = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd out(n);
+    ok = metric.acceleration(x.head(n), x.tail(n), out) && ok;
+    return out;
+  };
+  Eigen::VectorXd x(2 * n);
+  x << q, v;
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < dq.cols(); ++c) {
+    Eigen::VectorXd dir(2 * n);
+    dir << dq.col(c), dv.col(c);
+    const Eigen::VectorXd fd = central_difference4(accel, x, dir);
+    worst = std::max(worst, (fd - da.col(c)).norm() / (1.0 + da.col(c).norm() + a.norm()));
+  }
+  return ok ? worst : std::numeric_limits<double>::infinity();
+}
+
 /// The paper's reachable reading: arm base at the platform centroid (d = h = 0), unit links.
 struct PaperCase {
   PaperMobile3r robot{PaperMobile3rParams{.d = 0.0, .h = 0.0}};
@@ -118,8 +236,8 @@ struct PaperCase {
 /// acceleration is centripetal, −(|ṗ|² / ρ²) (p − shoulder).
 class FixedElbow final : public TaskMap {
  public:
-  /// `arm` must outlive this map.
-  FixedElbow(const PaperMobile3r& arm, double theta3) : arm_(arm), theta3_(theta3) {}
+  /// `arm` (the arm's end effector, or another of its points) must outlive this map.
+  FixedElbow(const TaskMap& arm, double theta3) : arm_(arm), theta3_(theta3) {}
   int dof() const override { return 2; }
   int task_dim() const override { return 3; }
   void evaluate(VecIn q, TaskJet& jet) const override {
@@ -138,8 +256,35 @@ class FixedElbow final : public TaskMap {
   double theta3() const { return theta3_; }
 
  private:
-  const PaperMobile3r& arm_;
+  const TaskMap& arm_;
   double theta3_;
+};
+
+/// The paper's arm with the elbow locked at θ3 as a two-joint robot carrying the arm's point
+/// masses (link 1's end, elbow, end effector), so that the kinetic-energy metric takes its
+/// general (not 3×3) code path; its G is the (θ1, θ2) block of the 3R arm's. No IK.
+class LockedElbowArm final : public RobotModel {
+ public:
+  LockedElbowArm(const PaperMobile3rParams& params, double theta3)
+      : arm_(params),
+        points_{FixedElbow(arm_.mass_point(0), theta3), FixedElbow(arm_.mass_point(1), theta3),
+                FixedElbow(arm_, theta3)} {}
+  LockedElbowArm(const LockedElbowArm&) = delete;
+  LockedElbowArm& operator=(const LockedElbowArm&) = delete;
+
+  std::string_view name() const override { return "locked_elbow_arm"; }
+  int dof() const override { return 2; }
+  const TaskMap& task_map() const override { return points_[2]; }
+  std::map<std::string, std::vector<std::string>> ik_branches() const override { return {}; }
+  IkResult inverse_kinematics(VecIn, const std::map<std::string, std::string>&) const override {
+    return {false, {}, "no IK"};
+  }
+  int mass_point_count() const override { return 3; }
+  const TaskMap& mass_point(int i) const override { return points_[static_cast<size_t>(i)]; }
+
+ private:
+  PaperMobile3r arm_;
+  std::array<FixedElbow, 3> points_;
 };
 
 inline double max_abs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
