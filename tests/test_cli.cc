@@ -489,7 +489,8 @@ TEST(CliList, DescribesEveryRegisteredPart) {
     EXPECT_NE(r.out.find(std::string(heading) + "\n"), std::string::npos) << heading;
   }
   // Each entry is one line: two spaces, the name, padding, a description.
-  for (const std::string name : {"paper_mobile_3r", "arc_length", "rk4", "shooting"}) {
+  for (const std::string name :
+       {"paper_mobile_3r", "arc_length", "kinetic_energy", "rk4", "shooting"}) {
     const size_t at = r.out.find("\n  " + name + " ");
     ASSERT_NE(at, std::string::npos) << name << " not listed in:\n" << r.out;
     const size_t end = r.out.find('\n', at + 1);
