@@ -1,4 +1,5 @@
 #include "solvers/bvp_solver.h"
+#include "solvers/collocation.h"
 #include "solvers/integrator.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
@@ -18,6 +19,11 @@ const BvpRegistry& bvp_registry() {
   static const BvpRegistry registry(
       "BVP strategy",
       {
+          {"collocation",
+           "direct transcription (Hermite-Simpson or trapezoidal defects on a uniform grid) solved "
+           "with Ipopt; params nodes, scheme, tol, max_iterations, hessian, linear_solver, "
+           "print_level, max_time_s",
+           &Collocation::from_params},
           {"shooting",
            "Newton on q̇(0) with the variational-equation Jacobian and a line search; params tol, "
            "max_iterations, jacobian, min_step, speed_tol, initial_velocity",

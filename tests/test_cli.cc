@@ -254,8 +254,9 @@ const BadInput kBadInputs[] = {
      set("/runs/0/integrator/type", "euler"),
      {"runs[0].integrator.type: unknown integrator \"euler\"; expected \"rk4\""}},
     {"unknown_bvp_strategy",
-     set("/runs/0/bvp/type", "collocation"),
-     {"runs[0].bvp.type: unknown BVP strategy \"collocation\"; expected \"shooting\""}},
+     set("/runs/0/bvp/type", "multiple_shooting"),
+     {"runs[0].bvp.type: unknown BVP strategy \"multiple_shooting\"; expected \"collocation\" "
+      "or \"shooting\""}},
     {"unknown_jacobian",
      set("/runs/0/bvp/jacobian", "broyden"),
      {"runs[0].bvp.jacobian: unknown value \"broyden\"; expected \"variational\" or "

@@ -1,0 +1,744 @@
+#include "solvers/collocation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "IpIpoptApplication.hpp"
+#include "IpTNLP.hpp"
+
+namespace geo {
+
+// ---------------------------------------------------------------------------------------------
+// The transcription
+
+CollocationTranscription::CollocationTranscription(const Metric& metric, int nodes,
+                                                   CollocationScheme scheme)
+    : metric_(metric),
+      n_(metric.dimension()),
+      nodes_(nodes),
+      scheme_(scheme),
+      h_(1.0 / (nodes - 1)),
+      dq_(Eigen::MatrixXd::Zero(n_, 2 * n_)),
+      dv_(Eigen::MatrixXd::Zero(n_, 2 * n_)),
+      da_(n_, 2 * n_),
+      f_nodes_(2 * n_, nodes_),
+      F_nodes_(2 * n_, 2 * n_ * nodes_),
+      a_nodes_(n_, nodes_),
+      f_mid_(2 * n_, nodes_ - 1),
+      F_mid_(2 * n_, 2 * n_ * (nodes_ - 1)),
+      x_(2 * n_, nodes_),
+      z_(static_cast<size_t>(4 * n_)),
+      hess_block_(4 * n_, 4 * n_),
+      singular_q_(n_) {
+  dq_.leftCols(n_).setIdentity();
+  dv_.rightCols(n_).setIdentity();
+}
+
+int CollocationTranscription::hessian_nonzeros() const {
+  const int s = 2 * n_;
+  return nodes_ * s * (s + 1) / 2 + (nodes_ - 1) * s * s;
+}
+
+int CollocationTranscription::hessian_diagonal_offset(int k) const {
+  const int s = 2 * n_;
+  return k * (s * (s + 1) / 2 + s * s);
+}
+
+bool CollocationTranscription::jet(const double* x, StateVec& f, StateMat& F) {
+  const int n = n_;
+  const Eigen::Map<const Eigen::VectorXd> q(x, n), v(x + n, n);
+  Vec a(n);
+  ++metric_evaluations_;
+  if (!metric_.acceleration_tangent(q, v, dq_, dv_, a, da_) || !a.allFinite() || !da_.allFinite()) {
+    ++singular_evaluations_;
+    singular_q_ = q;
+    return false;
+  }
+  f.resize(2 * n);
+  f.head(n) = v;
+  f.tail(n) = a;
+  F.setZero(2 * n, 2 * n);
+  F.topRightCorner(n, n).setIdentity();
+  F.bottomRows(n) = da_;
+  return true;
+}
+
+void CollocationTranscription::midpoint(const double* xk, const StateVec& fk, const double* xk1,
+                                        const StateVec& fk1, StateVec& xm) const {
+  const Eigen::Map<const Eigen::VectorXd> a(xk, 2 * n_), b(xk1, 2 * n_);
+  xm = 0.5 * (a + b) + (h_ / 8.0) * (fk - fk1);
+}
+
+void CollocationTranscription::blocks(const StateMat& Fk, const StateMat& Fm, const StateMat& Fk1,
+                                      StateMat& Bk, StateMat& Bk1) const {
+  const int s = 2 * n_;
+  const double h = h_;
+  if (scheme_ == CollocationScheme::kTrapezoidal) {
+    Bk = -StateMat::Identity(s, s) - (h / 2.0) * Fk;
+    Bk1 = StateMat::Identity(s, s) - (h / 2.0) * Fk1;
+    return;
+  }
+  Bk.noalias() = (-h * h / 12.0) * (Fm * Fk);
+  Bk -= StateMat::Identity(s, s) + (h / 6.0) * Fk + (h / 3.0) * Fm;
+  Bk1.noalias() = (h * h / 12.0) * (Fm * Fk1);
+  Bk1 += StateMat::Identity(s, s) - (h / 6.0) * Fk1 - (h / 3.0) * Fm;
+}
+
+bool CollocationTranscription::evaluate(const double* x) {
+  const int s = 2 * n_;
+  x_ = Eigen::Map<const Eigen::MatrixXd>(x, s, nodes_);
+  StateVec f(s);
+  StateMat F(s, s);
+  for (int k = 0; k < nodes_; ++k) {
+    if (!jet(x + s * k, f, F)) return false;
+    f_nodes_.col(k) = f;
+    F_nodes_.middleCols(s * k, s) = F;
+    a_nodes_.col(k) = f.tail(n_);
+  }
+  if (scheme_ == CollocationScheme::kHermiteSimpson) {
+    StateVec xm(s);
+    for (int k = 0; k + 1 < nodes_; ++k) {
+      midpoint(x + s * k, f_nodes_.col(k), x + s * (k + 1), f_nodes_.col(k + 1), xm);
+      if (!jet(xm.data(), f, F)) return false;
+      f_mid_.col(k) = f;
+      F_mid_.middleCols(s * k, s) = F;
+    }
+  }
+  return true;
+}
+
+void CollocationTranscription::defects(double* g) const {
+  const int s = 2 * n_;
+  Eigen::Map<Eigen::MatrixXd> d(g, s, nodes_ - 1);
+  for (int k = 0; k + 1 < nodes_; ++k) {
+    if (scheme_ == CollocationScheme::kTrapezoidal) {
+      d.col(k) = x_.col(k + 1) - x_.col(k) - (h_ / 2.0) * (f_nodes_.col(k) + f_nodes_.col(k + 1));
+    } else {
+      d.col(k) = x_.col(k + 1) - x_.col(k) -
+                 (h_ / 6.0) * (f_nodes_.col(k) + 4.0 * f_mid_.col(k) + f_nodes_.col(k + 1));
+    }
+  }
+}
+
+void CollocationTranscription::jacobian(double* values) const {
+  const int s = 2 * n_;
+  StateMat Bk(s, s), Bk1(s, s), Fk(s, s), Fk1(s, s), Fm(s, s);
+  for (int k = 0; k + 1 < nodes_; ++k) {
+    Fk = F_nodes_.middleCols(s * k, s);
+    Fk1 = F_nodes_.middleCols(s * (k + 1), s);
+    if (scheme_ == CollocationScheme::kHermiteSimpson) Fm = F_mid_.middleCols(s * k, s);
+    blocks(Fk, Fm, Fk1, Bk, Bk1);
+    // One 2n × 4n row-major block [Bk Bk1] per interval.
+    double* out = values + static_cast<ptrdiff_t>(k) * s * 2 * s;
+    for (int i = 0; i < s; ++i) {
+      for (int j = 0; j < s; ++j) out[i * 2 * s + j] = Bk(i, j);
+      for (int j = 0; j < s; ++j) out[i * 2 * s + s + j] = Bk1(i, j);
+    }
+  }
+}
+
+void CollocationTranscription::jacobian_structure(int* rows, int* cols) const {
+  const int s = 2 * n_;
+  int e = 0;
+  for (int k = 0; k + 1 < nodes_; ++k) {
+    for (int i = 0; i < s; ++i) {
+      for (int j = 0; j < 2 * s; ++j, ++e) {
+        rows[e] = s * k + i;
+        cols[e] = s * k + j;
+      }
+    }
+  }
+}
+
+bool CollocationTranscription::interval_gradient(const double* z, const double* lambda,
+                                                 StateVec& gradient) {
+  const int s = 2 * n_;
+  StateVec fk(s), fk1(s), fm(s), xm(s);
+  StateMat Fk(s, s), Fk1(s, s), Fm(s, s), Bk(s, s), Bk1(s, s);
+  if (!jet(z, fk, Fk) || !jet(z + s, fk1, Fk1)) return false;
+  if (scheme_ == CollocationScheme::kHermiteSimpson) {
+    midpoint(z, fk, z + s, fk1, xm);
+    if (!jet(xm.data(), fm, Fm)) return false;
+  }
+  blocks(Fk, Fm, Fk1, Bk, Bk1);
+  const Eigen::Map<const Eigen::VectorXd> l(lambda, s);
+  gradient.resize(2 * s);
+  gradient.head(s).noalias() = Bk.transpose() * l;
+  gradient.tail(s).noalias() = Bk1.transpose() * l;
+  return true;
+}
+
+bool CollocationTranscription::hessian(const double* x, const double* lambda, double* values) {
+  const int s = 2 * n_;
+  std::fill(values, values + hessian_nonzeros(), 0.0);
+  StateVec g_plus(2 * s), g_minus(2 * s);
+  for (int k = 0; k + 1 < nodes_; ++k) {
+    const double* l = lambda + s * k;
+    if (std::all_of(l, l + s, [](double v) { return v == 0.0; })) continue;
+    std::copy(x + s * k, x + s * (k + 2), z_.begin());
+    for (int j = 0; j < 2 * s; ++j) {
+      const double zj = z_[static_cast<size_t>(j)];
+      const double step =
+          std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(zj));
+      z_[static_cast<size_t>(j)] = zj + step;
+      if (!interval_gradient(z_.data(), l, g_plus)) return false;
+      z_[static_cast<size_t>(j)] = zj - step;
+      if (!interval_gradient(z_.data(), l, g_minus)) return false;
+      z_[static_cast<size_t>(j)] = zj;
+      hess_block_.col(j) = (g_plus - g_minus) / (2.0 * step);
+    }
+    // Lower triangle of the symmetrised 4n × 4n block, added to the node blocks
+    // (k, k), (k + 1, k) and (k + 1, k + 1).
+    for (int i = 0; i < 2 * s; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        const double hij = 0.5 * (hess_block_(i, j) + hess_block_(j, i));
+        const int row_node = k + i / s, col_node = k + j / s;
+        const int r = i % s, c = j % s;
+        int index;
+        if (row_node == col_node) {
+          index = hessian_diagonal_offset(row_node) + r * (r + 1) / 2 + c;
+        } else {
+          index = hessian_diagonal_offset(col_node) + s * (s + 1) / 2 + r * s + c;
+        }
+        values[index] += hij;
+      }
+    }
+  }
+  return true;
+}
+
+void CollocationTranscription::hessian_structure(int* rows, int* cols) const {
+  const int s = 2 * n_;
+  int e = 0;
+  for (int k = 0; k < nodes_; ++k) {
+    for (int r = 0; r < s; ++r) {
+      for (int c = 0; c <= r; ++c, ++e) {
+        rows[e] = s * k + r;
+        cols[e] = s * k + c;
+      }
+    }
+    if (k + 1 == nodes_) break;
+    for (int r = 0; r < s; ++r) {
+      for (int c = 0; c < s; ++c, ++e) {
+        rows[e] = s * (k + 1) + r;
+        cols[e] = s * k + c;
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Options
+
+bool CollocationOptions::IsValid(std::string* error) const {
+  std::ostringstream msg;
+  if (nodes < 3) {
+    msg << "nodes: expected an integer >= 3, got " << nodes;
+  } else if (!(tol > 0.0)) {
+    msg << "tol: expected a positive number, got " << tol;
+  } else if (max_iterations < 0) {
+    msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
+  } else if (linear_solver != "mumps") {
+    msg << "linear_solver: expected \"mumps\" (the only linear solver of this Ipopt build), got \""
+        << linear_solver << "\"";
+  } else if (print_level < 0 || print_level > 12) {
+    msg << "print_level: expected an integer in [0, 12], got " << print_level;
+  } else if (!(max_time_s > 0.0)) {
+    msg << "max_time_s: expected a positive number, got " << max_time_s;
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = msg.str();
+  return false;
+}
+
+namespace {
+
+const char* ipopt_status_name(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception:
+      return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown:
+      return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory:
+      return "Insufficient_Memory";
+    case Ipopt::Internal_Error:
+      return "Internal_Error";
+  }
+  return "unknown Ipopt status";
+}
+
+/// The transcription as Ipopt's TNLP. The objective is zero (see Collocation).
+class CollocationTnlp final : public Ipopt::TNLP {
+ public:
+  using Index = Ipopt::Index;
+  using Number = Ipopt::Number;
+
+  CollocationTnlp(const BvpProblem& problem, const CollocationOptions& options)
+      : problem_(problem),
+        nlp_(*problem.metric, options.nodes, options.scheme),
+        g_(static_cast<size_t>(nlp_.constraints())),
+        solution_(static_cast<size_t>(nlp_.variables())) {}
+
+  CollocationTranscription& nlp() { return nlp_; }
+  const std::vector<double>& solution() const { return solution_; }
+  bool have_solution() const { return have_solution_; }
+  int iterations() const { return iterations_; }
+  long constraint_evaluations = 0, jacobian_evaluations = 0, hessian_evaluations = 0;
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = nlp_.variables();
+    m = nlp_.constraints();
+    nnz_jac_g = nlp_.jacobian_nonzeros();
+    nnz_h_lag = nlp_.hessian_nonzeros();
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
+    constexpr double kInf = 2e19;  // beyond Ipopt's nlp_{lower,upper}_bound_inf: no bound
+    const int dof = nlp_.dof(), s = 2 * dof, last = nlp_.nodes() - 1;
+    std::fill(x_l, x_l + n, -kInf);
+    std::fill(x_u, x_u + n, kInf);
+    const bool limited = problem_.lower.size() == dof;
+    for (int k = 1; k < last && limited; ++k) {
+      for (int i = 0; i < dof; ++i) {
+        x_l[s * k + i] = problem_.lower[i];
+        x_u[s * k + i] = problem_.upper[i];
+      }
+    }
+    for (int i = 0; i < dof; ++i) {
+      x_l[i] = x_u[i] = problem_.q_start[i];
+      x_l[s * last + i] = x_u[s * last + i] = problem_.q_goal[i];
+    }
+    std::fill(g_l, g_l + m, 0.0);
+    std::fill(g_u, g_u + m, 0.0);
+    return true;
+  }
+
+  /// The joint line q(t) = q_start + t (q_goal − q_start), v = q_goal − q_start.
+  bool get_starting_point(Index /*n*/, bool init_x, Number* x, bool init_z, Number* /*z_L*/,
+                          Number* /*z_U*/, Index /*m*/, bool init_lambda,
+                          Number* /*lambda*/) override {
+    if (!init_x || init_z || init_lambda) return false;
+    const int dof = nlp_.dof(), s = 2 * dof;
+    const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
+    for (int k = 0; k < nlp_.nodes(); ++k) {
+      Eigen::Map<Eigen::VectorXd> xk(x + s * k, s);
+      xk.head(dof) = problem_.q_start + (k * nlp_.step()) * dq;
+      xk.tail(dof) = dq;
+    }
+    pin_goal(x);  // exactly q_goal, not its rounded line value
+    return true;
+  }
+
+  bool eval_f(Index /*n*/, const Number* /*x*/, bool /*new_x*/, Number& obj_value) override {
+    obj_value = 0.0;
+    return true;
+  }
+
+  bool eval_grad_f(Index n, const Number* /*x*/, bool /*new_x*/, Number* grad_f) override {
+    std::fill(grad_f, grad_f + n, 0.0);
+    return true;
+  }
+
+  bool eval_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Number* g) override {
+    ++constraint_evaluations;
+    if (!update(x, new_x)) return false;
+    nlp_.defects(g);
+    return true;
+  }
+
+  bool eval_jac_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Index /*nele_jac*/,
+                  Index* iRow, Index* jCol, Number* values) override {
+    if (values == nullptr) {
+      nlp_.jacobian_structure(iRow, jCol);
+      return true;
+    }
+    ++jacobian_evaluations;
+    if (!update(x, new_x)) return false;
+    nlp_.jacobian(values);
+    return true;
+  }
+
+  bool eval_h(Index /*n*/, const Number* x, bool new_x, Number /*obj_factor*/, Index /*m*/,
+              const Number* lambda, bool /*new_lambda*/, Index /*nele_hess*/, Index* iRow,
+              Index* jCol, Number* values) override {
+    if (values == nullptr) {
+      nlp_.hessian_structure(iRow, jCol);
+      return true;
+    }
+    ++hessian_evaluations;
+    if (new_x) evaluated_ = false;
+    return nlp_.hessian(x, lambda, values);
+  }
+
+  void finalize_solution(Ipopt::SolverReturn /*status*/, Index n, const Number* x,
+                         const Number* /*z_L*/, const Number* /*z_U*/, Index /*m*/,
+                         const Number* /*g*/, const Number* /*lambda*/, Number obj_value,
+                         const Ipopt::IpoptData* /*ip_data*/,
+                         Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
+    std::copy(x, x + n, solution_.begin());
+    objective = obj_value;
+    have_solution_ = true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode /*mode*/, Index iter, Number /*obj_value*/,
+                             Number inf_pr, Number /*inf_du*/, Number /*mu*/, Number /*d_norm*/,
+                             Number /*regularization_size*/, Number /*alpha_du*/,
+                             Number /*alpha_pr*/, Index /*ls_trials*/,
+                             const Ipopt::IpoptData* /*ip_data*/,
+                             Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
+    iterations_ = iter;
+    if (problem_.on_iteration) problem_.on_iteration(iter, inf_pr);
+    return true;
+  }
+
+  /// max |d| at the solution, by a fresh evaluation; infinity when it fails.
+  double max_defect() {
+    if (!have_solution_ || !nlp_.evaluate(solution_.data())) {
+      return std::numeric_limits<double>::infinity();
+    }
+    nlp_.defects(g_.data());
+    double worst = 0.0;
+    for (double d : g_) worst = std::max(worst, std::abs(d));
+    return worst;
+  }
+
+  double objective = 0.0;
+
+ private:
+  /// Ipopt evaluates g and its Jacobian at the same x: one pass of the metric serves both.
+  bool update(const Number* x, bool new_x) {
+    if (new_x || !evaluated_) {
+      evaluated_ = false;
+      evaluation_ok_ = nlp_.evaluate(x);
+      evaluated_ = true;
+    }
+    return evaluation_ok_;
+  }
+  void pin_goal(Number* x) const {
+    const int dof = nlp_.dof(), s = 2 * dof;
+    Eigen::Map<Eigen::VectorXd>(x + s * (nlp_.nodes() - 1), dof) = problem_.q_goal;
+  }
+
+  const BvpProblem& problem_;
+  CollocationTranscription nlp_;
+  std::vector<double> g_, solution_;
+  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false;
+  int iterations_ = 0;
+};
+
+/// Checks what solve() relies on; the message names the broken rule.
+bool valid_problem(const BvpProblem& problem, std::string* error) {
+  if (problem.metric == nullptr) {
+    *error = "problem.metric: no metric given";
+    return false;
+  }
+  const Eigen::Index n = problem.metric->dimension();
+  std::ostringstream msg;
+  const bool limited = problem.lower.size() > 0 || problem.upper.size() > 0;
+  if (problem.q_start.size() != n || problem.q_goal.size() != n) {
+    msg << "q_start, q_goal: expected " << n << " values each, got " << problem.q_start.size()
+        << " and " << problem.q_goal.size();
+  } else if (!problem.q_start.allFinite() || !problem.q_goal.allFinite()) {
+    msg << "q_start, q_goal: expected finite values";
+  } else if (!problem.t_samples.empty() &&
+             (problem.t_samples.size() < 2 || problem.t_samples.front() != 0.0 ||
+              problem.t_samples.back() != 1.0 ||
+              !std::is_sorted(problem.t_samples.begin(), problem.t_samples.end()))) {
+    msg << "t_samples: expected at least two increasing times from 0 to 1";
+  } else if (limited && (problem.lower.size() != n || problem.upper.size() != n)) {
+    msg << "lower, upper: expected " << n << " joint limits each, got " << problem.lower.size()
+        << " and " << problem.upper.size();
+  } else if (limited && !(problem.lower.array() <= problem.upper.array()).all()) {
+    msg << "lower, upper: expected lower <= upper";
+  } else if (limited && !((problem.q_start.array() >= problem.lower.array()).all() &&
+                          (problem.q_start.array() <= problem.upper.array()).all())) {
+    msg << "q_start: (" << problem.q_start.transpose() << ") is outside the joint limits";
+  } else if (limited && !((problem.q_goal.array() >= problem.lower.array()).all() &&
+                          (problem.q_goal.array() <= problem.upper.array()).all())) {
+    msg << "q_goal: (" << problem.q_goal.transpose() << ") is outside the joint limits";
+  } else {
+    return true;
+  }
+  *error = msg.str();
+  return false;
+}
+
+/// Cubic Hermite basis on [0, 1] at s, scaled for an interval of length h: p(s) = h00 y0 +
+/// h10 h m0 + h01 y1 + h11 h m1, with its first two time derivatives.
+struct Hermite {
+  double p[4], dp[4], ddp[4];
+  Hermite(double s, double h) {
+    const double s2 = s * s, s3 = s2 * s;
+    p[0] = 2 * s3 - 3 * s2 + 1;
+    p[1] = (s3 - 2 * s2 + s) * h;
+    p[2] = -2 * s3 + 3 * s2;
+    p[3] = (s3 - s2) * h;
+    dp[0] = (6 * s2 - 6 * s) / h;
+    dp[1] = 3 * s2 - 4 * s + 1;
+    dp[2] = (-6 * s2 + 6 * s) / h;
+    dp[3] = 3 * s2 - 2 * s;
+    ddp[0] = (12 * s - 6) / (h * h);
+    ddp[1] = (6 * s - 4) / h;
+    ddp[2] = (-12 * s + 6) / (h * h);
+    ddp[3] = (6 * s - 2) / h;
+  }
+};
+
+/// The scheme's own interpolant of the nodal solution at `t` (see Collocation).
+void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
+            const std::vector<double>& t, Trajectory& out) {
+  const int n = nlp.dof(), s = 2 * n, last = nlp.nodes() - 1;
+  const double h = nlp.step();
+  const Eigen::Map<const Eigen::MatrixXd> X(x.data(), s, nlp.nodes());
+  const Eigen::MatrixXd& A = nlp.node_accelerations();
+  const size_t m = t.size();
+  out.t = t;
+  for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n);
+  for (size_t i = 0; i < m; ++i) {
+    const int k = std::clamp(static_cast<int>(std::floor(t[i] / h)), 0, last - 1);
+    const double tau = t[i] - k * h;
+    const auto q0 = X.col(k).head(n), v0 = X.col(k).tail(n);
+    const auto q1 = X.col(k + 1).head(n), v1 = X.col(k + 1).tail(n);
+    const auto a0 = A.col(k), a1 = A.col(k + 1);
+    const auto row = static_cast<Eigen::Index>(i);
+    if (nlp.scheme() == CollocationScheme::kHermiteSimpson) {
+      const Hermite b(tau / h, h);
+      out.q.row(row) = (b.p[0] * q0 + b.p[1] * v0 + b.p[2] * q1 + b.p[3] * v1).transpose();
+      out.qd.row(row) = (b.p[0] * v0 + b.p[1] * a0 + b.p[2] * v1 + b.p[3] * a1).transpose();
+      out.qdd.row(row) = (b.dp[0] * v0 + b.dp[1] * a0 + b.dp[2] * v1 + b.dp[3] * a1).transpose();
+      out.qddd.row(row) =
+          (b.ddp[0] * v0 + b.ddp[1] * a0 + b.ddp[2] * v1 + b.ddp[3] * a1).transpose();
+    } else {
+      // ẋ interpolated linearly between f_k and f_{k+1}, x its integral (quadratic).
+      const double w = tau * tau / (2.0 * h);
+      out.q.row(row) = (q0 + tau * v0 + w * (v1 - v0)).transpose();
+      out.qd.row(row) = (v0 + tau * a0 + w * (a1 - a0)).transpose();
+      out.qdd.row(row) = (a0 + (tau / h) * (a1 - a0)).transpose();
+      out.qddd.row(row) = ((a1 - a0) / h).transpose();
+    }
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The solver
+
+struct Collocation::IpoptState {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+
+  bool initialise(const CollocationOptions& options, std::string* error) {
+    // No console journal: Ipopt never writes to stdout. Above print_level 0 its journal goes
+    // to stderr.
+    app = new Ipopt::IpoptApplication(false);
+    if (options.print_level > 0) {
+      Ipopt::SmartPtr<Ipopt::Journal> journal = app->Jnlst()->AddFileJournal(
+          "console", "stderr", static_cast<Ipopt::EJournalLevel>(options.print_level));
+      if (Ipopt::IsNull(journal)) {
+        *error = "Ipopt: could not open its journal on stderr";
+        return false;
+      }
+    }
+    Ipopt::OptionsList& o = *app->Options();
+    o.SetStringValue("sb", "yes");
+    o.SetIntegerValue("print_level", options.print_level);
+    o.SetNumericValue("tol", options.tol);
+    o.SetNumericValue("constr_viol_tol", options.tol);
+    o.SetIntegerValue("max_iter", options.max_iterations);
+    o.SetNumericValue("max_cpu_time", options.max_time_s);
+    o.SetStringValue("hessian_approximation", options.hessian == CollocationOptions::Hessian::kExact
+                                                  ? "exact"
+                                                  : "limited-memory");
+    o.SetStringValue("linear_solver", options.linear_solver);
+    // "": no ipopt.opt from the working directory may change a run.
+    if (app->Initialize("") != Ipopt::Solve_Succeeded) {
+      *error = "Ipopt: initialisation failed";
+      return false;
+    }
+    return true;
+  }
+};
+
+Collocation::Collocation(const CollocationOptions& options) : options_(options) {}
+Collocation::~Collocation() = default;
+
+std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
+                                                    std::unique_ptr<Integrator> /*integrator*/) {
+  CollocationOptions o;
+  o.nodes = params.integer("nodes", o.nodes, 3, 1000000);
+  o.scheme = params.choice("scheme", {"hermite_simpson", "trapezoidal"}, "hermite_simpson") ==
+                     "hermite_simpson"
+                 ? CollocationScheme::kHermiteSimpson
+                 : CollocationScheme::kTrapezoidal;
+  o.tol = params.positive("tol", o.tol);
+  o.max_iterations = params.integer("max_iterations", o.max_iterations, 0, 100000);
+  o.hessian = params.choice("hessian", {"exact", "limited-memory"}, "exact") == "exact"
+                  ? CollocationOptions::Hessian::kExact
+                  : CollocationOptions::Hessian::kLimitedMemory;
+  o.linear_solver = params.string("linear_solver", o.linear_solver);
+  o.print_level = params.integer("print_level", o.print_level, 0, 12);
+  o.max_time_s = params.positive("max_time_s", o.max_time_s);
+  std::string error;
+  if (!o.IsValid(&error)) {
+    const size_t colon = error.find(':');
+    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
+  }
+  return std::make_unique<Collocation>(o);
+}
+
+BvpResult Collocation::solve(const BvpProblem& problem) {
+  const auto started = std::chrono::steady_clock::now();
+  BvpResult result;
+  std::string error;
+  if (!valid_problem(problem, &error) || !options_.IsValid(&error)) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = error;
+    return result;
+  }
+  const int n = problem.metric->dimension();
+
+  if (!ipopt_) {
+    auto state = std::make_unique<IpoptState>();
+    if (!state->initialise(options_, &error)) {
+      result.status = SolveStatus::kInvalidInput;
+      result.message = error;
+      return result;
+    }
+    ipopt_ = std::move(state);
+  }
+  Ipopt::IpoptApplication& app = *ipopt_->app;
+  Ipopt::SmartPtr<CollocationTnlp> tnlp = new CollocationTnlp(problem, options_);
+  const Ipopt::ApplicationReturnStatus ipopt_status = app.OptimizeTNLP(tnlp);
+  CollocationTranscription& nlp = tnlp->nlp();
+  const double max_defect = tnlp->max_defect();  // also evaluates a_k at the solution
+  result.iterations = tnlp->iterations();
+
+  std::ostringstream msg;
+  msg << "Ipopt: " << ipopt_status_name(ipopt_status) << " after " << result.iterations
+      << " iteration" << (result.iterations == 1 ? "" : "s") << ", max defect " << max_defect;
+  const bool limited = problem.lower.size() == n;
+  switch (ipopt_status) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Feasible_Point_Found:
+      if (max_defect <= options_.tol) {
+        result.status = SolveStatus::kConverged;
+      } else {
+        result.status = SolveStatus::kInaccurate;
+        msg << " (above tol " << options_.tol << ")";
+      }
+      break;
+    case Ipopt::Solved_To_Acceptable_Level:
+      result.status = SolveStatus::kInaccurate;
+      break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      result.status = SolveStatus::kMaxIterations;
+      break;
+    case Ipopt::Invalid_Option:
+    case Ipopt::Invalid_Problem_Definition:
+      result.status = SolveStatus::kInvalidInput;
+      break;
+    case Ipopt::Infeasible_Problem_Detected:
+    case Ipopt::Restoration_Failed:
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+    case Ipopt::Diverging_Iterates:
+    case Ipopt::Error_In_Step_Computation:
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+    case Ipopt::User_Requested_Stop:
+      result.status = SolveStatus::kStalled;
+      if (limited) {
+        msg << "; the joint limits bound every node: a limit that cuts the collocated geodesic "
+               "leaves the square defect system without a solution inside them";
+      }
+      break;
+    default:
+      result.status = SolveStatus::kIntegrationFailed;
+      break;
+  }
+  if (result.status != SolveStatus::kConverged && result.status != SolveStatus::kInvalidInput &&
+      nlp.singular_evaluations() > 0) {
+    result.status = SolveStatus::kSingularMetric;
+    msg << "; the metric was singular (or a value not finite) at q = ("
+        << nlp.singular_q().transpose() << ")";
+  }
+  result.message = msg.str();
+
+  const std::vector<double>& x = tnlp->solution();
+  const int s = 2 * n;
+  if (tnlp->have_solution()) {
+    result.initial_velocity = Eigen::Map<const Eigen::VectorXd>(x.data() + n, n);
+    result.boundary_error =
+        (Eigen::Map<const Eigen::VectorXd>(x.data() + s * (options_.nodes - 1), n) - problem.q_goal)
+            .cwiseAbs()
+            .maxCoeff();
+  } else {
+    result.boundary_error = std::numeric_limits<double>::infinity();
+  }
+  result.rhs_evaluations = nlp.metric_evaluations();
+  result.statistics = {
+      {"nodes", options_.nodes},
+      {"variables", nlp.variables()},
+      {"constraints", nlp.constraints()},
+      {"jacobian_nonzeros", nlp.jacobian_nonzeros()},
+      {"hessian_nonzeros", nlp.hessian_nonzeros()},
+      {"max_defect", max_defect},
+      {"objective", tnlp->objective},
+      {"ipopt_iterations", result.iterations},
+      {"ipopt_status", static_cast<double>(ipopt_status)},
+      {"constraint_evaluations", static_cast<double>(tnlp->constraint_evaluations)},
+      {"jacobian_evaluations", static_cast<double>(tnlp->jacobian_evaluations)},
+      {"hessian_evaluations", static_cast<double>(tnlp->hessian_evaluations)},
+      {"singular_evaluations", static_cast<double>(nlp.singular_evaluations())},
+  };
+  result.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  if (!problem.t_samples.empty()) {
+    if (std::isfinite(max_defect)) {
+      sample(nlp, x, problem.t_samples, result.trajectory);
+    } else {
+      result.message += "; the trajectory could not be sampled (no finite nodal solution)";
+    }
+  }
+  return result;
+}
+
+}  // namespace geo

@@ -1,0 +1,179 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solvers/bvp_solver.h"
+
+namespace geo {
+
+/// Collocation scheme of the direct transcription.
+enum class CollocationScheme {
+  kHermiteSimpson,  ///< "hermite_simpson": compressed Hermite–Simpson, order 4
+  kTrapezoidal,     ///< "trapezoidal": order 2
+};
+
+/// Options of the collocation strategy; defaults are the recommended settings.
+struct CollocationOptions {
+  enum class Hessian { kExact, kLimitedMemory };
+
+  int nodes = 50;  ///< grid points t_k = k / (nodes − 1), at least 3
+  CollocationScheme scheme = CollocationScheme::kHermiteSimpson;
+  /// Ipopt's `tol` and `constr_viol_tol`: converged when the largest defect is below it.
+  double tol = 1e-10;
+  int max_iterations = 200;  ///< Ipopt `max_iter`
+  /// kExact: the Lagrangian Hessian from central differences of the exact analytic Jacobian
+  /// (the metric interface has no second derivatives of a(q, v)); kLimitedMemory: Ipopt's
+  /// L-BFGS (`hessian_approximation limited-memory`).
+  Hessian hessian = Hessian::kExact;
+  /// Ipopt's sparse linear solver; this build (Debian's Ipopt 3.11) has MUMPS only.
+  std::string linear_solver = "mumps";
+  /// Ipopt's `print_level`, 0..12. 0 prints nothing; above 0 the journal goes to stderr
+  /// (never stdout: the CLI may write its results there).
+  int print_level = 0;
+  double max_time_s = 60.0;  ///< Ipopt `max_cpu_time`: every run ends within this
+
+  /// True when every option is in range; otherwise false with `error` naming the option.
+  bool IsValid(std::string* error) const;
+};
+
+/// The direct transcription of the geodesic BVP, independent of the optimiser (so that tests
+/// can check its derivatives).
+///
+/// Unknowns: the nodal states x_k = (q_k, v_k) ∈ R²ⁿ on the uniform grid t_k = k h,
+/// h = 1 / (N − 1); node k occupies x[2n k, 2n (k + 1)). Constraints: the defects of the
+/// first-order geodesic system ẋ = f(x) = (v, a(q, v)), a = Metric::acceleration, one per
+/// interval (2n each):
+///  - Hermite–Simpson (compressed):
+///      x_m = (x_k + x_{k+1}) / 2 + h/8 (f_k − f_{k+1}),
+///      d_k = x_{k+1} − x_k − h/6 (f_k + 4 f_m + f_{k+1});
+///  - trapezoidal: d_k = x_{k+1} − x_k − h/2 (f_k + f_{k+1}).
+/// The Jacobian is exact: ∂f/∂x = [[0, I], [∂a/∂q, ∂a/∂v]] from Metric::acceleration_tangent,
+/// with the chain rule through x_m for Hermite–Simpson:
+///   ∂d_k/∂x_k     = −I − h/6 F_k − h/3 F_m − h²/12 F_m F_k,
+///   ∂d_k/∂x_{k+1} =  I − h/6 F_{k+1} − h/3 F_m + h²/12 F_m F_{k+1}.
+/// It is block banded: rows of interval k touch only the columns of nodes k and k + 1, stored
+/// as one dense 2n × 4n block per interval, row-major.
+///
+/// After the first call of evaluate() and hessian(), none of the methods allocates.
+class CollocationTranscription {
+ public:
+  /// `metric` must outlive the transcription; nodes >= 3.
+  CollocationTranscription(const Metric& metric, int nodes, CollocationScheme scheme);
+
+  int dof() const { return n_; }
+  int nodes() const { return nodes_; }
+  CollocationScheme scheme() const { return scheme_; }
+  double step() const { return h_; }
+  int variables() const { return 2 * n_ * nodes_; }
+  int constraints() const { return 2 * n_ * (nodes_ - 1); }
+  int jacobian_nonzeros() const { return (nodes_ - 1) * 2 * n_ * 4 * n_; }
+  /// The lower triangle of the block-tridiagonal Lagrangian Hessian (2n × 2n blocks).
+  int hessian_nonzeros() const;
+
+  /// Evaluates f, ∂f/∂x at every node (and midpoint) of `x`, for defects() and jacobian().
+  /// False when the metric is singular at an evaluated point (then singular_q() is that q) or
+  /// a value is not finite.
+  bool evaluate(const double* x);
+  /// The defects of the last evaluate(), constraints() values.
+  void defects(double* g) const;
+  /// The Jacobian values of the last evaluate(), in the order of jacobian_structure().
+  void jacobian(double* values) const;
+  void jacobian_structure(int* rows, int* cols) const;
+
+  /// Lower triangle of ∇²(Σ_k λ_kᵀ d_k) at x, in the order of hessian_structure(): central
+  /// differences (step ε^(1/3) max(1, |x_j|)) of the exact analytic gradient of λ_kᵀ d_k per
+  /// interval, symmetrised. Intervals with λ_k = 0 contribute exactly 0 and are skipped. False
+  /// as evaluate().
+  bool hessian(const double* x, const double* lambda, double* values);
+  void hessian_structure(int* rows, int* cols) const;
+
+  /// The accelerations a_k of the last evaluate(), n × N.
+  const Eigen::MatrixXd& node_accelerations() const { return a_nodes_; }
+  /// Calls of Metric::acceleration and Metric::acceleration_tangent so far.
+  long metric_evaluations() const { return metric_evaluations_; }
+  /// Whether an evaluation met a singular metric, and its q (the last such).
+  long singular_evaluations() const { return singular_evaluations_; }
+  const Eigen::VectorXd& singular_q() const { return singular_q_; }
+
+ private:
+  /// Max size 2 kMaxDof on the stack: the state blocks of any supported model.
+  using StateVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxDof, 1>;
+  using StateMat =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, 2 * kMaxDof>;
+
+  /// f(x) and F = ∂f/∂x at one state.
+  bool jet(const double* x, StateVec& f, StateMat& F);
+  /// The two Jacobian blocks of one interval from the jets at its ends and its midpoint.
+  void blocks(const StateMat& Fk, const StateMat& Fm, const StateMat& Fk1, StateMat& Bk,
+              StateMat& Bk1) const;
+  /// x_m of Hermite–Simpson.
+  void midpoint(const double* xk, const StateVec& fk, const double* xk1, const StateVec& fk1,
+                StateVec& xm) const;
+  /// ∂(λᵀ d_k)/∂(x_k, x_{k+1}) at z = (x_k, x_{k+1}), 4n values.
+  bool interval_gradient(const double* z, const double* lambda, StateVec& gradient);
+  int hessian_diagonal_offset(int k) const;
+
+  const Metric& metric_;
+  int n_, nodes_;
+  CollocationScheme scheme_;
+  double h_;
+
+  Eigen::MatrixXd dq_, dv_, da_;  // the tangent directions [I 0], [0 I] and ∂a/∂(q, v)
+  Eigen::MatrixXd f_nodes_, F_nodes_, a_nodes_;  // 2n × N, 2n × 2n N, n × N
+  Eigen::MatrixXd f_mid_, F_mid_;                // Hermite–Simpson midpoints
+  Eigen::MatrixXd x_;                            // the last x, 2n × N
+  std::vector<double> z_;                        // one interval's (x_k, x_{k+1}), perturbed
+  Eigen::MatrixXd hess_block_;                   // 4n × 4n
+  long metric_evaluations_ = 0, singular_evaluations_ = 0;
+  Eigen::VectorXd singular_q_;
+};
+
+/// Direct transcription of the geodesic BVP, solved with Ipopt (TNLP interface).
+///
+/// q_0 = q_start and q_{N−1} = q_goal are fixed by equal bounds (Ipopt removes them), so the
+/// system is square: 2n (N − 1) unknowns and as many defects. The objective is zero. With a
+/// square, nonsingular constraint Jacobian J the primal step of Ipopt's KKT system is the
+/// Newton step −J⁻¹ d whatever the Hessian, so Ipopt runs Newton's method on the defects with
+/// its filter line search (and the barrier when joint limits are present); an objective such as
+/// the discrete energy could not select among feasible points (they are isolated) and would only
+/// distract the filter. With a zero objective the multipliers stay 0 and the exact Lagrangian
+/// Hessian is 0, so the Hessian mode changes nothing but cost (tests measure it).
+///
+/// Joint limits (problem.lower/upper) bound every node's q; Hermite–Simpson midpoints are not
+/// bounded. A limit that cuts the collocated geodesic leaves no feasible point: Ipopt then
+/// reports infeasibility, mapped to kStalled.
+///
+/// The trajectory is sampled from the scheme's own interpolant, per interval:
+///  - Hermite–Simpson: q the cubic Hermite of (q_k, v_k, q_{k+1}, v_{k+1}), q̇ the cubic Hermite
+///    of (v_k, a_k, v_{k+1}, a_{k+1}), q̈ and q⃛ its first and second derivatives;
+///  - trapezoidal: q = q_k + v_k τ + (v_{k+1} − v_k) τ² / 2h, q̇ = v_k + (a_k) τ +
+///    (a_{k+1} − a_k) τ² / 2h, q̈ and q⃛ its derivatives (τ = t − t_k).
+/// (q̇ is the velocity state's interpolant, not the derivative of q's: they differ by the
+/// discretisation error.)
+class Collocation final : public BvpSolver {
+ public:
+  explicit Collocation(const CollocationOptions& options);
+  ~Collocation() override;
+  /// Reads nodes, scheme ("hermite_simpson" | "trapezoidal"), tol, max_iterations, hessian
+  /// ("exact" | "limited-memory"), linear_solver ("mumps"), print_level and max_time_s from a
+  /// run's `bvp` object. The integrator is not used.
+  static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
+                                                std::unique_ptr<Integrator> integrator);
+
+  std::string_view name() const override { return "collocation"; }
+  bool uses_integrator() const override { return false; }
+  const CollocationOptions& options() const { return options_; }
+  BvpResult solve(const BvpProblem& problem) override;
+
+ private:
+  struct IpoptState;  // the Ipopt application, made on the first solve and kept: its set-up
+                      // (option registration) costs more than a small solve
+  CollocationOptions options_;
+  std::unique_ptr<IpoptState> ipopt_;
+};
+
+}  // namespace geo

@@ -1,0 +1,251 @@
+// Collocation (direct transcription solved with Ipopt) on the paper's case (model.md Finding 1:
+// d = h = 0), whose arc-length geodesic is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on one IK
+// branch: a closed-form reference for the nodal values, the interpolant and the orders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include "core/params.h"
+#include "solvers/collocation.h"
+#include "test_support.h"
+
+namespace geo {
+namespace {
+
+using tests::kP1;
+using tests::kP2;
+using tests::PaperCase;
+using tests::record;
+
+/// q(t) = IK(P1 + t (P2 − P1)) and q̇(t) = J⁻¹ (P2 − P1), elbow up.
+struct StraightLine {
+  const PaperCase& c;
+  Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), "up"); }
+  Eigen::VectorXd qd(double t) const {
+    TaskJet jet;
+    c.robot.evaluate(q(t), jet);
+    return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
+  }
+};
+
+std::vector<double> uniform_times(int count) {
+  std::vector<double> t(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
+  return t;
+}
+
+CollocationOptions options(int nodes, CollocationScheme scheme) {
+  CollocationOptions o;
+  o.nodes = nodes;
+  o.scheme = scheme;
+  return o;
+}
+
+BvpResult solve_paper(const PaperCase& c, const CollocationOptions& o,
+                      std::vector<double> t_samples, Eigen::VectorXd lower = {},
+                      Eigen::VectorXd upper = {}) {
+  const StraightLine line{c};
+  Collocation solver(o);
+  BvpProblem problem{&c.metric, line.q(0.0), line.q(1.0), std::move(t_samples)};
+  problem.lower = std::move(lower);
+  problem.upper = std::move(upper);
+  return solver.solve(problem);
+}
+
+/// max_k |q_k − q(t_k)| over the nodes, read from a solve sampled at exactly the node times.
+double nodal_error(const PaperCase& c, int nodes, CollocationScheme scheme) {
+  const StraightLine line{c};
+  CollocationOptions o = options(nodes, scheme);
+  o.tol = 1e-13;  // well below the discretisation errors measured
+  const BvpResult r = solve_paper(c, o, uniform_times(nodes));
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  double worst = 0.0;
+  for (int k = 0; k < nodes; ++k) {
+    const double t = r.trajectory.t[static_cast<size_t>(k)];
+    worst = std::max(worst, (r.trajectory.q.row(k).transpose() - line.q(t)).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+/// A non-trivial point of the transcription: nodes near the paper's elbow-up path, random
+/// velocities (so that f, ∂f/∂x and the midpoints are all exercised).
+Eigen::VectorXd random_point(const PaperCase& c, int nodes, std::mt19937& rng) {
+  const StraightLine line{c};
+  Eigen::VectorXd x(6 * nodes);
+  for (int k = 0; k < nodes; ++k) {
+    x.segment(6 * k, 3) =
+        line.q(static_cast<double>(k) / (nodes - 1)) + tests::random_vector(rng, 0.2);
+    x.segment(6 * k + 3, 3) = tests::random_vector(rng, 1.0);
+  }
+  return x;
+}
+
+Eigen::VectorXd defects(CollocationTranscription& nlp, const Eigen::VectorXd& x) {
+  Eigen::VectorXd g(nlp.constraints());
+  EXPECT_TRUE(nlp.evaluate(x.data()));
+  nlp.defects(g.data());
+  return g;
+}
+
+Eigen::MatrixXd dense_jacobian(CollocationTranscription& nlp, const Eigen::VectorXd& x) {
+  const int nnz = nlp.jacobian_nonzeros();
+  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
+  std::vector<double> values(static_cast<size_t>(nnz));
+  nlp.jacobian_structure(rows.data(), cols.data());
+  EXPECT_TRUE(nlp.evaluate(x.data()));
+  nlp.jacobian(values.data());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nlp.constraints(), nlp.variables());
+  for (size_t e = 0; e < values.size(); ++e) J(rows[e], cols[e]) += values[e];
+  return J;
+}
+
+Eigen::MatrixXd dense_hessian(CollocationTranscription& nlp, const Eigen::VectorXd& x,
+                              const Eigen::VectorXd& lambda) {
+  const int nnz = nlp.hessian_nonzeros();
+  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
+  std::vector<double> values(static_cast<size_t>(nnz));
+  nlp.hessian_structure(rows.data(), cols.data());
+  EXPECT_TRUE(nlp.hessian(x.data(), lambda.data(), values.data()));
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nlp.variables(), nlp.variables());
+  for (size_t e = 0; e < values.size(); ++e) {
+    EXPECT_GE(rows[e], cols[e]) << "lower triangle only";
+    H(rows[e], cols[e]) += values[e];
+    if (rows[e] != cols[e]) H(cols[e], rows[e]) += values[e];
+  }
+  return H;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Derivatives of the transcription
+
+class Transcription : public ::testing::TestWithParam<CollocationScheme> {};
+
+TEST_P(Transcription, JacobianMatchesCentralDifferences) {
+  const PaperCase c;
+  std::mt19937 rng(7);
+  constexpr int kNodes = 5;
+  CollocationTranscription nlp(c.metric, kNodes, GetParam());
+  ASSERT_EQ(nlp.variables(), 30);
+  ASSERT_EQ(nlp.constraints(), 24);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd x = random_point(c, kNodes, rng);
+    const Eigen::MatrixXd J = dense_jacobian(nlp, x);
+    double worst = 0.0;
+    for (int j = 0; j < nlp.variables(); ++j) {
+      const Eigen::VectorXd e = Eigen::VectorXd::Unit(nlp.variables(), j);
+      const Eigen::VectorXd fd = tests::central_difference4(
+          [&](const Eigen::VectorXd& y) { return defects(nlp, y); }, x, e);
+      worst = std::max(worst, (fd - J.col(j)).cwiseAbs().maxCoeff());
+    }
+    record("worst_jacobian_error", worst);
+    EXPECT_LE(worst, tests::kFdTol * (1.0 + J.cwiseAbs().maxCoeff())) << "trial " << trial;
+  }
+  // Block banded: interval k's rows touch only nodes k and k + 1.
+  const Eigen::MatrixXd J = dense_jacobian(nlp, random_point(c, kNodes, rng));
+  EXPECT_EQ(J.block(0, 12, 6, 18).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(J.block(18, 0, 6, 18).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST_P(Transcription, HessianMatchesSecondDifferencesOfTheLagrangian) {
+  // wᵀ H u against the polarised second difference of L(x) = λᵀ d(x), step ε^(1/4): truncation
+  // and round-off are both ~ε^(1/2) relative, independent of the Jacobian code.
+  const PaperCase c;
+  std::mt19937 rng(8);
+  constexpr int kNodes = 4;
+  CollocationTranscription nlp(c.metric, kNodes, GetParam());
+  const Eigen::VectorXd x = random_point(c, kNodes, rng);
+  Eigen::VectorXd lambda(nlp.constraints());
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = tests::uniform(rng, -1.0, 1.0);
+  const Eigen::MatrixXd H = dense_hessian(nlp, x, lambda);
+  const auto L = [&](const Eigen::VectorXd& y) { return lambda.dot(defects(nlp, y)); };
+  const double h = std::pow(tests::kEps, 0.25);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd u(nlp.variables()), w(nlp.variables());
+    for (int i = 0; i < u.size(); ++i) {
+      u[i] = tests::uniform(rng, -1.0, 1.0);
+      w[i] = tests::uniform(rng, -1.0, 1.0);
+    }
+    const double fd = (L(x + h * u + h * w) - L(x + h * u - h * w) - L(x - h * u + h * w) +
+                       L(x - h * u - h * w)) /
+                      (4.0 * h * h);
+    worst = std::max(worst, std::abs(fd - w.dot(H * u)) / (1.0 + std::abs(fd)));
+  }
+  record("worst_hessian_error", worst);
+  EXPECT_LE(worst, 1e-5);
+  // Zero multipliers give exactly zero (the square solve's case).
+  EXPECT_EQ(dense_hessian(nlp, x, Eigen::VectorXd::Zero(nlp.constraints())).cwiseAbs().maxCoeff(),
+            0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Schemes, Transcription,
+                         ::testing::Values(CollocationScheme::kHermiteSimpson,
+                                           CollocationScheme::kTrapezoidal),
+                         [](const auto& info) {
+                           return info.param == CollocationScheme::kHermiteSimpson
+                                      ? "HermiteSimpson"
+                                      : "Trapezoidal";
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// The paper's geodesic
+
+TEST(PaperCollocation, HermiteSimpsonMatchesTheClosedForm) {
+  const PaperCase c;
+  const StraightLine line{c};
+  const std::vector<double> t = uniform_times(201);
+  const BvpResult r = solve_paper(c, CollocationOptions{}, t);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  EXPECT_NE(r.message.find("Solve_Succeeded"), std::string::npos) << r.message;
+  EXPECT_EQ(r.boundary_error, 0.0);  // q_{N−1} is fixed to q_goal
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_GT(r.rhs_evaluations, 0);
+  EXPECT_LE(r.statistics.at("max_defect"), 1e-10);
+  EXPECT_EQ(r.statistics.at("variables"), 300);
+  EXPECT_EQ(r.statistics.at("constraints"), 294);
+  record("iterations", r.iterations);
+  record("solve_time_s", r.solve_time_s);
+  double worst_q = 0.0, worst_qd = 0.0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    worst_q = std::max(worst_q,
+                       (r.trajectory.q.row(row).transpose() - line.q(t[i])).cwiseAbs().maxCoeff());
+    worst_qd = std::max(
+        worst_qd, (r.trajectory.qd.row(row).transpose() - line.qd(t[i])).cwiseAbs().maxCoeff());
+  }
+  record("worst_q", worst_q);
+  record("worst_qd", worst_qd);
+  EXPECT_LE((r.initial_velocity - line.qd(0.0)).cwiseAbs().maxCoeff(), 1e-7);
+  // Bounds from the measured errors (HS_50_ERRORS in the report) with a factor ~3 of margin.
+  EXPECT_LE(worst_q, 3e-9);
+  EXPECT_LE(worst_qd, 3e-8);
+}
+
+TEST(PaperCollocation, ObservedOrdersAreFourAndTwo) {
+  const PaperCase c;
+  for (const auto& [scheme, order, name] :
+       {std::tuple{CollocationScheme::kHermiteSimpson, 4.0, "hermite_simpson"},
+        std::tuple{CollocationScheme::kTrapezoidal, 2.0, "trapezoidal"}}) {
+    SCOPED_TRACE(name);
+    // h = 1/4, 1/8, 1/16, 1/32: the error ratio of successive halvings is 2^order.
+    std::vector<double> errors;
+    for (int nodes : {5, 9, 17, 33}) errors.push_back(nodal_error(c, nodes, scheme));
+    for (size_t i = 0; i + 1 < errors.size(); ++i) {
+      const double observed = std::log2(errors[i] / errors[i + 1]);
+      record(std::string(name) + "_order_" + std::to_string(i), observed);
+      EXPECT_GT(observed, order - 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
+      EXPECT_LT(observed, order + 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace geo
