@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -245,6 +246,215 @@ TEST(PaperCollocation, ObservedOrdersAreFourAndTwo) {
       EXPECT_LT(observed, order + 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
     }
   }
+}
+
+double worst_sampled_q_error(const PaperCase& c, const BvpResult& r) {
+  const StraightLine line{c};
+  double worst = 0.0;
+  for (size_t i = 0; i < r.trajectory.t.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    worst = std::max(
+        worst,
+        (r.trajectory.q.row(row).transpose() - line.q(r.trajectory.t[i])).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+TEST(PaperCollocation, FourteenHermiteSimpsonNodesReachOneInHundredMillion) {
+  // The node count the experiment configs cite: the smallest N whose interpolant (201 samples)
+  // is within 1e-8 of the closed form. The nodal values alone get there from N = 9
+  // (6.9e-9); between nodes the cubic Hermite of q adds its own O(h⁴) error.
+  const PaperCase c;
+  const std::vector<double> t = uniform_times(201);
+  const double at13 =
+      worst_sampled_q_error(c, solve_paper(c, options(13, CollocationScheme::kHermiteSimpson), t));
+  const double at14 =
+      worst_sampled_q_error(c, solve_paper(c, options(14, CollocationScheme::kHermiteSimpson), t));
+  record("error_13_nodes", at13);
+  record("error_14_nodes", at14);
+  EXPECT_GT(at13, 1e-8);
+  EXPECT_LE(at14, 1e-8);
+}
+
+TEST(PaperCollocation, HessianModesTakeTheSameNewtonSteps) {
+  // The system is square: with J nonsingular the primal step of Ipopt's KKT system is −J⁻¹ d
+  // whatever the Hessian block, and with the zero objective the multipliers (hence the exact
+  // Hessian) stay 0. Both modes therefore take the same steps: same solution, same count.
+  const PaperCase c;
+  CollocationOptions exact, lbfgs;
+  lbfgs.hessian = CollocationOptions::Hessian::kLimitedMemory;
+  const BvpResult a = solve_paper(c, exact, uniform_times(51));
+  const BvpResult b = solve_paper(c, lbfgs, uniform_times(51));
+  ASSERT_EQ(a.status, SolveStatus::kConverged) << a.message;
+  ASSERT_EQ(b.status, SolveStatus::kConverged) << b.message;
+  record("iterations_exact", a.iterations);
+  record("iterations_limited_memory", b.iterations);
+  EXPECT_LE(a.iterations, b.iterations);
+  EXPECT_EQ(b.statistics.at("hessian_evaluations"), 0.0);
+  EXPECT_GT(a.statistics.at("hessian_evaluations"), 0.0);
+  EXPECT_LE(tests::max_abs(a.trajectory.q - b.trajectory.q), 1e-12);
+  EXPECT_LE(tests::max_abs(a.trajectory.qd - b.trajectory.qd), 1e-12);
+}
+
+TEST(PaperCollocation, ReportsEveryIteration) {
+  const PaperCase c;
+  const StraightLine line{c};
+  std::vector<int> iterations;
+  std::vector<double> violations;
+  Collocation solver{CollocationOptions{}};
+  BvpProblem problem{&c.metric, line.q(0.0), line.q(1.0), {}};
+  problem.on_iteration = [&](int i, double violation) {
+    iterations.push_back(i);
+    violations.push_back(violation);
+  };
+  const BvpResult r = solver.solve(problem);
+  ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  ASSERT_EQ(iterations.size(), static_cast<size_t>(r.iterations + 1));  // 0 is the start
+  for (size_t i = 0; i < iterations.size(); ++i) EXPECT_EQ(iterations[i], static_cast<int>(i));
+  EXPECT_LE(violations.back(), 1e-10);
+  EXPECT_TRUE(r.trajectory.empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Joint limits. A segment whose elbow angle θ3 peaks mid-way (closest approach to the shoulder
+// at t = 1/2), so that a limit can cut the path with both ends inside it.
+
+const Eigen::Vector3d kPa(1.2, -0.4, 1.0), kPb(1.2, 0.4, 1.0);
+
+TEST(CollocationLimits, InactiveLimitsLeaveTheSolutionUnchanged) {
+  const PaperCase c;
+  const auto q = [&](double t) { return c.ik(kPa + t * (kPb - kPa), "up"); };
+  const double peak = q(0.5)[2];
+  ASSERT_GT(peak, q(0.0)[2] + 0.05);
+  CollocationOptions o = options(20, CollocationScheme::kHermiteSimpson);
+  const BvpProblem free_problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
+  BvpProblem limited = free_problem;
+  limited.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
+  limited.upper = Eigen::Vector3d(3.0, 3.0, peak + 0.01);
+  const BvpResult a = Collocation(o).solve(free_problem);
+  const BvpResult b = Collocation(o).solve(limited);
+  ASSERT_EQ(a.status, SolveStatus::kConverged) << a.message;
+  ASSERT_EQ(b.status, SolveStatus::kConverged) << b.message;
+  // Both satisfy the same defects to 1e-10: their nodal values agree to that order.
+  EXPECT_LE(tests::max_abs(a.trajectory.q - b.trajectory.q), 1e-9);
+}
+
+TEST(CollocationLimits, LimitCuttingTheGeodesicIsInfeasible) {
+  // The defect system is square: a feasible point satisfies every defect and so is the discrete
+  // geodesic itself; bounds cannot bend it into a different, bounded curve. A limit below its
+  // peak leaves no feasible point, and Ipopt (after its restoration phase) says so. Its
+  // iterates stay within the bounds at every node.
+  const PaperCase c;
+  const auto q = [&](double t) { return c.ik(kPa + t * (kPb - kPa), "up"); };
+  const double cap = q(0.5)[2] - 0.01;
+  BvpProblem problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
+  problem.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
+  problem.upper = Eigen::Vector3d(3.0, 3.0, cap);
+  const BvpResult r = Collocation(options(20, CollocationScheme::kHermiteSimpson)).solve(problem);
+  EXPECT_EQ(r.status, SolveStatus::kStalled) << r.message;
+  EXPECT_NE(r.message.find("Infeasible_Problem_Detected"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("joint limits"), std::string::npos) << r.message;
+  ASSERT_EQ(r.trajectory.q.rows(), 20);  // sampled at the nodes
+  EXPECT_LE(r.trajectory.q.col(2).maxCoeff(), cap);
+  EXPECT_GT(r.statistics.at("max_defect"), 1e-3);
+}
+
+TEST(CollocationLimits, EndpointOutsideTheLimitsIsInvalidInput) {
+  const PaperCase c;
+  const StraightLine line{c};
+  BvpProblem problem{&c.metric, line.q(0.0), line.q(1.0), {}};
+  problem.lower = Eigen::Vector3d(-1.0, -1.0, -1.0);
+  problem.upper = Eigen::Vector3d(1.0, 1.0, 0.8);  // q_goal's θ3 is 0.895
+  const BvpResult r = Collocation(CollocationOptions{}).solve(problem);
+  EXPECT_EQ(r.status, SolveStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("q_goal"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("joint limits"), std::string::npos) << r.message;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Failures and options
+
+TEST(CollocationStatus, IterationCapIsReported) {
+  const PaperCase c;
+  CollocationOptions o;
+  o.max_iterations = 1;
+  const BvpResult r = solve_paper(c, o, uniform_times(11));
+  EXPECT_EQ(r.status, SolveStatus::kMaxIterations);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_NE(r.message.find("Maximum_Iterations_Exceeded"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("max defect"), std::string::npos) << r.message;
+  EXPECT_GT(r.statistics.at("max_defect"), 1e-10);
+}
+
+TEST(CollocationStatus, StartOnSingularSetIsReported) {
+  // θ3 = 0: det G = 0, the geodesic acceleration does not exist at node 0.
+  const PaperCase c;
+  const BvpProblem problem{&c.metric, Eigen::Vector3d(0.0, 0.5, 0.0),
+                           Eigen::Vector3d(0.2, 0.6, 0.9), uniform_times(11)};
+  const BvpResult r = Collocation(CollocationOptions{}).solve(problem);
+  EXPECT_EQ(r.status, SolveStatus::kSingularMetric) << r.message;
+  EXPECT_NE(r.message.find("singular"), std::string::npos) << r.message;
+  EXPECT_GT(r.statistics.at("singular_evaluations"), 0.0);
+  EXPECT_TRUE(r.trajectory.empty());
+}
+
+TEST(CollocationStatus, IpoptNeverWritesToStdout) {
+  const PaperCase c;
+  for (int print_level : {0, 5}) {
+    CollocationOptions o;
+    o.print_level = print_level;
+    ::testing::internal::CaptureStdout();
+    ::testing::internal::CaptureStderr();
+    const BvpResult r = solve_paper(c, o, {});
+    const std::string out = ::testing::internal::GetCapturedStdout();
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
+    EXPECT_EQ(out, "") << "print_level " << print_level;
+    if (print_level == 0) {
+      EXPECT_EQ(err, "");
+    } else {
+      EXPECT_NE(err.find("Number of Iterations"), std::string::npos) << err;
+    }
+  }
+}
+
+TEST(CollocationOptionsTest, FromParamsNamesTheBrokenField) {
+  const struct {
+    nlohmann::json bvp;
+    std::string path, fragment;
+  } cases[] = {
+      {{{"nodes", 2}}, "bvp.nodes", ""},
+      {{{"scheme", "rk"}}, "bvp.scheme", "\"hermite_simpson\" or \"trapezoidal\""},
+      {{{"hessian", "bfgs"}}, "bvp.hessian", "\"exact\" or \"limited-memory\""},
+      {{{"linear_solver", "ma27"}}, "bvp.linear_solver", "mumps"},
+      {{{"print_level", 13}}, "bvp.print_level", ""},
+      {{{"tol", -1.0}}, "bvp.tol", ""},
+      {{{"max_time_s", 0.0}}, "bvp.max_time_s", ""},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.bvp.dump());
+    Params params(c.bvp, "bvp", nullptr);
+    try {
+      Collocation::from_params(params, 3, nullptr);
+      ADD_FAILURE() << "no ConfigError";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.path(), c.path) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.fragment), std::string::npos) << e.what();
+    }
+  }
+  // The registered entry reads the defaults and takes no integrator.
+  const nlohmann::json bvp = {{"type", "collocation"}, {"nodes", 30}, {"scheme", "trapezoidal"}};
+  Params params(bvp, "bvp", nullptr);
+  const auto& entry = bvp_registry().find(params.string("type"), params.field("type"));
+  const std::unique_ptr<BvpSolver> solver = entry.make(params, 3, nullptr);
+  params.finish();
+  EXPECT_EQ(solver->name(), "collocation");
+  EXPECT_FALSE(solver->uses_integrator());
+  const auto& o = static_cast<const Collocation&>(*solver).options();
+  EXPECT_EQ(o.nodes, 30);
+  EXPECT_EQ(o.scheme, CollocationScheme::kTrapezoidal);
+  EXPECT_EQ(o.tol, 1e-10);
+  EXPECT_EQ(o.max_iterations, 200);
 }
 
 }  // namespace
