@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <memory>
@@ -21,6 +22,7 @@
 
 #include "metrics/arc_length.h"
 #include "metrics/christoffel.h"
+#include "solvers/collocation.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
@@ -348,6 +350,38 @@ TEST(Allocation, NewtonIterationsDoNotAllocate) {
   ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
   EXPECT_EQ(counts[1], counts[0]);
   EXPECT_EQ(counts[2], counts[0]);
+}
+
+TEST(Allocation, CollocationEvaluationsDoNotAllocateAfterWarmUp) {
+  // What Ipopt's eval_g, eval_jac_g and eval_h run, at a non-trivial point.
+  const PaperCase c;
+  for (const CollocationScheme scheme :
+       {CollocationScheme::kHermiteSimpson, CollocationScheme::kTrapezoidal}) {
+    CollocationTranscription nlp(c.metric, 8, scheme);
+    std::vector<double> x(static_cast<size_t>(nlp.variables()));
+    std::vector<double> g(static_cast<size_t>(nlp.constraints()));
+    std::vector<double> lambda(g.size());
+    std::vector<double> jac(static_cast<size_t>(nlp.jacobian_nonzeros()));
+    std::vector<double> hess(static_cast<size_t>(nlp.hessian_nonzeros()));
+    for (size_t i = 0; i < x.size(); ++i) x[i] = 0.3 + 0.05 * std::sin(static_cast<double>(i));
+    for (size_t i = 0; i < lambda.size(); ++i) lambda[i] = std::cos(static_cast<double>(i));
+    bool ok = nlp.evaluate(x.data()) && nlp.hessian(x.data(), lambda.data(), hess.data());
+    long allocations = 0;
+    {
+      Counting counting;
+      for (int rep = 0; rep < 3; ++rep) {
+        x[3] += 1e-3;
+        ok = nlp.evaluate(x.data()) && ok;
+        nlp.defects(g.data());
+        nlp.jacobian(jac.data());
+        ok = nlp.hessian(x.data(), lambda.data(), hess.data()) && ok;
+      }
+      allocations = counting.stop();
+    }
+    EXPECT_TRUE(ok);
+    EXPECT_EQ(allocations, 0) << (scheme == CollocationScheme::kTrapezoidal ? "trapezoidal"
+                                                                            : "hermite_simpson");
+  }
 }
 
 }  // namespace
