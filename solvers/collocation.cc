@@ -307,8 +307,10 @@ class CollocationTnlp final : public Ipopt::TNLP {
   using Index = Ipopt::Index;
   using Number = Ipopt::Number;
 
-  CollocationTnlp(const BvpProblem& problem, const CollocationOptions& options)
+  CollocationTnlp(const BvpProblem& problem, const CollocationOptions& options,
+                  std::chrono::steady_clock::time_point deadline)
       : problem_(problem),
+        deadline_(deadline),
         nlp_(*problem.metric, options.nodes, options.scheme),
         g_(static_cast<size_t>(nlp_.constraints())),
         solution_(static_cast<size_t>(nlp_.variables())) {}
@@ -426,8 +428,12 @@ class CollocationTnlp final : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
     iterations_ = iter;
     if (problem_.on_iteration) problem_.on_iteration(iter, inf_pr);
-    return true;
+    // Ipopt 3.11 limits CPU time only; this stops it (User_Requested_Stop) on wall time too.
+    timed_out_ = std::chrono::steady_clock::now() > deadline_;
+    return !timed_out_;
   }
+
+  bool timed_out() const { return timed_out_; }
 
   /// max |d| at the solution, by a fresh evaluation; infinity when it fails.
   double max_defect() {
@@ -458,9 +464,10 @@ class CollocationTnlp final : public Ipopt::TNLP {
   }
 
   const BvpProblem& problem_;
+  std::chrono::steady_clock::time_point deadline_;
   CollocationTranscription nlp_;
   std::vector<double> g_, solution_;
-  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false;
+  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false, timed_out_ = false;
   int iterations_ = 0;
 };
 
@@ -645,7 +652,10 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     ipopt_ = std::move(state);
   }
   Ipopt::IpoptApplication& app = *ipopt_->app;
-  Ipopt::SmartPtr<CollocationTnlp> tnlp = new CollocationTnlp(problem, options_);
+  Ipopt::SmartPtr<CollocationTnlp> tnlp =
+      new CollocationTnlp(problem, options_,
+                          started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(options_.max_time_s)));
   const Ipopt::ApplicationReturnStatus ipopt_status = app.OptimizeTNLP(tnlp);
   CollocationTranscription& nlp = tnlp->nlp();
   const double max_defect = tnlp->max_defect();  // also evaluates a_k at the solution
@@ -672,6 +682,14 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     case Ipopt::Maximum_CpuTime_Exceeded:
       result.status = SolveStatus::kMaxIterations;
       break;
+    case Ipopt::User_Requested_Stop:
+      if (tnlp->timed_out()) {
+        result.status = SolveStatus::kMaxIterations;
+        msg << " (wall time above max_time_s " << options_.max_time_s << " s)";
+      } else {
+        result.status = SolveStatus::kStalled;
+      }
+      break;
     case Ipopt::Invalid_Option:
     case Ipopt::Invalid_Problem_Definition:
       result.status = SolveStatus::kInvalidInput;
@@ -682,7 +700,6 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     case Ipopt::Diverging_Iterates:
     case Ipopt::Error_In_Step_Computation:
     case Ipopt::Not_Enough_Degrees_Of_Freedom:
-    case Ipopt::User_Requested_Stop:
       result.status = SolveStatus::kStalled;
       if (limited) {
         msg << "; the joint limits bound every node: a limit that cuts the collocated geodesic "

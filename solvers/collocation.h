@@ -34,7 +34,9 @@ struct CollocationOptions {
   /// Ipopt's `print_level`, 0..12. 0 prints nothing; above 0 the journal goes to stderr
   /// (never stdout: the CLI may write its results there).
   int print_level = 0;
-  double max_time_s = 60.0;  ///< Ipopt `max_cpu_time`: every run ends within this
+  /// Ipopt `max_cpu_time`, and a wall-time stop checked after every iteration: every run ends
+  /// within about this.
+  double max_time_s = 60.0;
 
   /// True when every option is in range; otherwise false with `error` naming the option.
   bool IsValid(std::string* error) const;

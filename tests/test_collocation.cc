@@ -386,6 +386,18 @@ TEST(CollocationStatus, IterationCapIsReported) {
   EXPECT_GT(r.statistics.at("max_defect"), 1e-10);
 }
 
+TEST(CollocationStatus, TimeLimitIsReported) {
+  // max_time_s bounds both Ipopt's CPU time and (through the iteration callback) wall time.
+  const PaperCase c;
+  CollocationOptions o;
+  o.max_time_s = 1e-9;
+  const BvpResult r = solve_paper(c, o, {});
+  EXPECT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
+  const bool named = r.message.find("Maximum_CpuTime_Exceeded") != std::string::npos ||
+                     r.message.find("max_time_s") != std::string::npos;
+  EXPECT_TRUE(named) << r.message;
+}
+
 TEST(CollocationStatus, StartOnSingularSetIsReported) {
   // θ3 = 0: det G = 0, the geodesic acceleration does not exist at node 0.
   const PaperCase c;
