@@ -143,7 +143,10 @@ class CollocationTranscription {
 /// its filter line search (and the barrier when joint limits are present); an objective such as
 /// the discrete energy could not select among feasible points (they are isolated) and would only
 /// distract the filter. With a zero objective the multipliers stay 0 and the exact Lagrangian
-/// Hessian is 0, so the Hessian mode changes nothing but cost (tests measure it).
+/// Hessian is 0, so the Hessian mode changes nothing but cost (tests measure it). It shapes
+/// only multiplier steps and the primal steps of Ipopt's restoration phase (which is not square;
+/// it runs when limits cut the path). "exact" is user-supplied, from central differences of the
+/// exact first derivatives: the metric interface has no second derivatives of a(q, v).
 ///
 /// Joint limits (problem.lower/upper) bound every node's q; Hermite–Simpson midpoints are not
 /// bounded. A limit that cuts the collocated geodesic leaves no feasible point: Ipopt then
@@ -152,8 +155,9 @@ class CollocationTranscription {
 /// The trajectory is sampled from the scheme's own interpolant, per interval:
 ///  - Hermite–Simpson: q the cubic Hermite of (q_k, v_k, q_{k+1}, v_{k+1}), q̇ the cubic Hermite
 ///    of (v_k, a_k, v_{k+1}, a_{k+1}), q̈ and q⃛ its first and second derivatives;
-///  - trapezoidal: q = q_k + v_k τ + (v_{k+1} − v_k) τ² / 2h, q̇ = v_k + (a_k) τ +
-///    (a_{k+1} − a_k) τ² / 2h, q̈ and q⃛ its derivatives (τ = t − t_k).
+///  - trapezoidal (ẋ linear between f_k and f_{k+1}, x its integral): q = q_k + v_k τ +
+///    (v_{k+1} − v_k) τ² / 2h, q̇ = v_k + a_k τ + (a_{k+1} − a_k) τ² / 2h, q̈ and q⃛ its
+///    derivatives (τ = t − t_k).
 /// (q̇ is the velocity state's interpolant, not the derivative of q's: they differ by the
 /// discretisation error.)
 class Collocation final : public BvpSolver {
