@@ -126,7 +126,12 @@ bool is_3x3(const TaskMap& task) { return task.task_dim() == 3 && task.dof() == 
 }  // namespace
 
 std::unique_ptr<Metric> ArcLengthMetric::from_params(Params& params, const RobotModel& robot) {
-  auto metric = std::make_unique<ArcLengthMetric>(robot.task_map());
+  return make(params, robot.task_map(), "arc_length");
+}
+
+std::unique_ptr<ArcLengthMetric> ArcLengthMetric::make(Params& params, const TaskMap& task,
+                                                       std::string name) {
+  auto metric = std::make_unique<ArcLengthMetric>(task, std::move(name));
   metric->set_singular_rcond(params.positive("singular_rcond", metric->singular_rcond()));
   return metric;
 }

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "metrics/metric.h"
 #include "robots/robot_model.h"
@@ -13,12 +15,18 @@ namespace geo {
 /// line at constant speed.
 class ArcLengthMetric final : public Metric {
  public:
-  /// `task` must outlive the metric.
-  explicit ArcLengthMetric(const TaskMap& task) : task_(task) {}
-  /// Reads `singular_rcond` (default 1e-12) from a config's `metric` object.
+  /// `task` must outlive the metric. `name` is the one the metric reports: the pullback of a
+  /// particular task map may be registered under its own name (wheel_arc_length).
+  explicit ArcLengthMetric(const TaskMap& task, std::string name = "arc_length")
+      : task_(task), name_(std::move(name)) {}
+  /// The robot's task map; reads `singular_rcond` (default 1e-12) from a config's `metric`
+  /// object.
   static std::unique_ptr<Metric> from_params(Params& params, const RobotModel& robot);
+  /// As from_params, for `task` (which must outlive the metric), named `name`.
+  static std::unique_ptr<ArcLengthMetric> make(Params& params, const TaskMap& task,
+                                               std::string name);
 
-  std::string_view name() const override { return "arc_length"; }
+  std::string_view name() const override { return name_; }
   int dimension() const override { return task_.dof(); }
   bool straight_line_geodesics() const override { return task_.task_dim() == task_.dof(); }
   void tensor(VecIn q, MatOut G) const override;
@@ -34,6 +42,7 @@ class ArcLengthMetric final : public Metric {
 
  private:
   const TaskMap& task_;
+  std::string name_;
 };
 
 }  // namespace geo

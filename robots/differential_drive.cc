@@ -1,0 +1,146 @@
+#include "robots/differential_drive.h"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace geo {
+
+namespace {
+
+/// Cumulative integral of equally spaced samples g_i = g(t0 + i h): out_i = ∫_{t0}^{t_i} g.
+/// Each interval [t_i, t_{i+1}] integrates the cubic through four neighbouring samples
+/// (i − 1 .. i + 2, shifted inwards at the ends), so the result is fourth order at every sample,
+/// like composite Simpson but without Simpson's restriction to even sample indices. Fewer than
+/// four samples fall back to the trapezoid rule.
+Eigen::VectorXd cumulative_integral(const Eigen::VectorXd& g, double h) {
+  const Eigen::Index n = g.size();
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i + 1 < n; ++i) {
+    double piece;
+    if (n < 4) {
+      piece = 0.5 * h * (g[i] + g[i + 1]);
+    } else if (i == 0) {
+      piece = h / 24.0 * (9.0 * g[0] + 19.0 * g[1] - 5.0 * g[2] + g[3]);
+    } else if (i + 2 == n) {
+      piece = h / 24.0 * (g[i - 2] - 5.0 * g[i - 1] + 19.0 * g[i] + 9.0 * g[i + 1]);
+    } else {
+      piece = h / 24.0 * (-g[i - 1] + 13.0 * g[i] + 13.0 * g[i + 1] - g[i + 2]);
+    }
+    out[i + 1] = out[i] + piece;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<RobotModel> DifferentialDrive::from_params(Params& params) {
+  DifferentialDriveParams p;
+  p.r = params.positive("r", p.r);
+  p.b = params.positive("b", p.b);
+  return std::make_unique<DifferentialDrive>(p);
+}
+
+// With s = θr + θl and Φ = κ (θr − θl), κ = r/b, both linear in q, f = (r/2) s e(Φ) with
+// e = (−sin Φ, cos Φ), e' = (−cos Φ, −sin Φ), e'' = −e. Writing σ = ∂s/∂q = (1, 1) and
+// φ = ∂Φ/∂q = κ (1, −1):
+//   ∂_j f       = (r/2) (σ_j e + s φ_j e'),
+//   ∂_k ∂_j f   = (r/2) ((σ_j φ_k + σ_k φ_j) e' − s φ_j φ_k e),
+//   ∂_m ∂_k ∂_j f = −(r/2) ((σ_j φ_k φ_m + σ_k φ_j φ_m + σ_m φ_j φ_k) e + s φ_j φ_k φ_m e').
+void DifferentialDrive::evaluate(VecIn q, TaskJet& jet) const {
+  const double r = params_.r, kappa = r / params_.b;
+  const double s = q[0] + q[1], Phi = heading(q);
+  const Eigen::Vector2d e(-std::sin(Phi), std::cos(Phi)), e1(-e.y(), e.x());
+  const double sigma[2] = {1.0, 1.0}, phi[2] = {kappa, -kappa};
+  jet.p = 0.5 * r * s * e;
+  jet.J.resize(2, 2);
+  for (int j = 0; j < 2; ++j) jet.J.col(j) = 0.5 * r * (sigma[j] * e + s * phi[j] * e1);
+  for (int k = 0; k < 2; ++k) {
+    jet.dJ[k].resize(2, 2);
+    for (int j = 0; j < 2; ++j) {
+      jet.dJ[k].col(j) =
+          0.5 * r * ((sigma[j] * phi[k] + sigma[k] * phi[j]) * e1 - s * phi[j] * phi[k] * e);
+    }
+  }
+}
+
+void DifferentialDrive::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
+  // Contracting ∂_m ∂_k ∂_j f with v_j v_k: with S = σ·v and P = φ·v,
+  //   T(:, m) = −(r/2) ((2 S P φ_m + σ_m P²) e + s P² φ_m e').
+  const double r = params_.r, kappa = r / params_.b;
+  const double s = q[0] + q[1], Phi = heading(q);
+  const Eigen::Vector2d e(-std::sin(Phi), std::cos(Phi)), e1(-e.y(), e.x());
+  const double sigma[2] = {1.0, 1.0}, phi[2] = {kappa, -kappa};
+  const double S = v[0] + v[1], P = kappa * (v[0] - v[1]);
+  T.resize(2, 2);
+  for (int m = 0; m < 2; ++m) {
+    T.col(m) = -0.5 * r * ((2.0 * S * P * phi[m] + sigma[m] * P * P) * e + s * P * P * phi[m] * e1);
+  }
+}
+
+std::map<std::string, std::vector<std::string>> DifferentialDrive::ik_branches() const {
+  return {{"direction", {"forward", "backward"}}};
+}
+
+IkResult DifferentialDrive::inverse_kinematics(
+    VecIn position, const std::map<std::string, std::string>& branch) const {
+  IkResult out;
+  const double X = position[0], Y = position[1];
+  const double rho = std::hypot(X, Y);
+  if (!(rho > 0.0)) {
+    std::ostringstream msg;
+    msg << "(" << X << ", " << Y
+        << ") is the origin, where θr + θl = 0 and the heading Φ is undetermined (the singular "
+           "set of the exact wheel metric)";
+    out.message = msg.str();
+    return out;
+  }
+  const auto it = branch.find("direction");
+  const bool forward = it == branch.end() || it->second == "forward";
+  // (X, Y) = (r s / 2)(−sin Φ, cos Φ): forward s > 0 has (−X, Y) ∥ (sin Φ, cos Φ), backward the
+  // opposite direction.
+  const double s = (forward ? 2.0 : -2.0) * rho / params_.r;
+  const double Phi = forward ? std::atan2(-X, Y) : std::atan2(X, -Y);
+  const double d = Phi * params_.b / params_.r;  // θr − θl
+  out.q.resize(2);
+  out.q << 0.5 * (s + d), 0.5 * (s - d);
+  out.ok = true;
+  return out;
+}
+
+Vec DifferentialDrive::nearest_equivalent(VecIn q, VecIn reference) const {
+  const double period = 2.0 * std::numbers::pi * params_.b / params_.r;  // of θr − θl
+  const double k = std::round(((q[0] - q[1]) - (reference[0] - reference[1])) / period);
+  Vec out = q;
+  out[0] -= 0.5 * k * period;
+  out[1] += 0.5 * k * period;
+  return out;
+}
+
+std::map<std::string, double> DifferentialDrive::trajectory_report(
+    const Eigen::MatrixXd& q, const Eigen::MatrixXd& qd) const {
+  const Eigen::Index n = q.rows();
+  if (n == 0 || q.cols() != 2 || qd.rows() != n || qd.cols() != 2) return {};
+  const double r = params_.r, kappa = r / params_.b;
+  const Eigen::ArrayXd Phi = kappa * (q.col(0) - q.col(1)).array();
+  const Eigen::ArrayXd speed = 0.5 * r * (qd.col(0) + qd.col(1)).array();  // (r/2)(ωr + ωl)
+  const double h = n > 1 ? 1.0 / static_cast<double>(n - 1) : 0.0;
+  // Start from the eq-14 pose at q(0); Φ(t) is exact at the samples, X and Y are quadratures.
+  TaskJet start;
+  evaluate(q.row(0).transpose(), start);
+  const Eigen::VectorXd X =
+      cumulative_integral((-speed * Phi.sin()).matrix(), h).array() + start.p[0];
+  const Eigen::VectorXd Y =
+      cumulative_integral((speed * Phi.cos()).matrix(), h).array() + start.p[1];
+  double max_deviation = 0.0, end_error = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double s = q(i, 0) + q(i, 1);
+    const double distance =
+        std::hypot(X[i] + 0.5 * r * s * std::sin(Phi[i]), Y[i] - 0.5 * r * s * std::cos(Phi[i]));
+    if (!(distance <= max_deviation)) max_deviation = distance;  // a NaN sample propagates
+    if (i + 1 == n) end_error = distance;
+  }
+  return {{"nonholonomic_end_error", end_error}, {"nonholonomic_max_deviation", max_deviation}};
+}
+
+}  // namespace geo
