@@ -121,26 +121,27 @@ std::map<std::string, double> DifferentialDrive::trajectory_report(
     const Eigen::MatrixXd& q, const Eigen::MatrixXd& qd) const {
   const Eigen::Index n = q.rows();
   if (n == 0 || q.cols() != 2 || qd.rows() != n || qd.cols() != 2) return {};
+  // The real platform starts at the eq-14 pose of q(0) and moves with velocity (r/2) ṡ e(Φ),
+  // e = (−sin Φ, cos Φ), e' = (−cos Φ, −sin Φ); the eq-14 point moves with
+  // d/dt[(r/2) s e(Φ)] = (r/2)(ṡ e + s Φ̇ e'). Their difference integrates to
+  //   real(t) − eq14(q(t)) = −(r/2) ∫₀ᵗ s Φ̇ e'(Φ) dt = (r/2) ∫₀ᵗ s Φ̇ (cos Φ, sin Φ) dt,
+  // which is the quadrature of ∫ ṡ e(Φ) by parts: the same real pose, but the integrand is the
+  // nonholonomic defect itself, so the error of the quadrature scales with the defect (and is
+  // zero when the heading is constant).
   const double r = params_.r, kappa = r / params_.b;
   const Eigen::ArrayXd Phi = kappa * (q.col(0) - q.col(1)).array();
-  const Eigen::ArrayXd speed = 0.5 * r * (qd.col(0) + qd.col(1)).array();  // (r/2)(ωr + ωl)
+  const Eigen::ArrayXd defect_rate =
+      0.5 * r * (q.col(0) + q.col(1)).array() * kappa * (qd.col(0) - qd.col(1)).array();
   const double h = n > 1 ? 1.0 / static_cast<double>(n - 1) : 0.0;
-  // Start from the eq-14 pose at q(0); Φ(t) is exact at the samples, X and Y are quadratures.
-  TaskJet start;
-  evaluate(q.row(0).transpose(), start);
-  const Eigen::VectorXd X =
-      cumulative_integral((-speed * Phi.sin()).matrix(), h).array() + start.p[0];
-  const Eigen::VectorXd Y =
-      cumulative_integral((speed * Phi.cos()).matrix(), h).array() + start.p[1];
-  double max_deviation = 0.0, end_error = 0.0;
+  const Eigen::VectorXd dX = cumulative_integral((defect_rate * Phi.cos()).matrix(), h);
+  const Eigen::VectorXd dY = cumulative_integral((defect_rate * Phi.sin()).matrix(), h);
+  double max_deviation = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double s = q(i, 0) + q(i, 1);
-    const double distance =
-        std::hypot(X[i] + 0.5 * r * s * std::sin(Phi[i]), Y[i] - 0.5 * r * s * std::cos(Phi[i]));
+    const double distance = std::hypot(dX[i], dY[i]);
     if (!(distance <= max_deviation)) max_deviation = distance;  // a NaN sample propagates
-    if (i + 1 == n) end_error = distance;
   }
-  return {{"nonholonomic_end_error", end_error}, {"nonholonomic_max_deviation", max_deviation}};
+  return {{"nonholonomic_end_error", std::hypot(dX[n - 1], dY[n - 1])},
+          {"nonholonomic_max_deviation", max_deviation}};
 }
 
 }  // namespace geo

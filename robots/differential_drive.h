@@ -49,7 +49,8 @@ class DifferentialDrive final : public RobotModel, public TaskMap {
   /// nonholonomic kinematics
   ///   Ẋ = −(r/2)(ωr + ωl) sin Φ,  Ẏ = (r/2)(ωr + ωl) cos Φ,  Φ̇ = (r/b)(ωr − ωl),
   /// from the eq-14 pose at q(0). Φ(t) = (r/b)(θr − θl)(t) is exact at the samples, so X and Y
-  /// are quadratures of sampled integrands (fourth order, cumulative). Reports
+  /// are quadratures of sampled integrands (fourth order, cumulative; integrated by parts so
+  /// that the integrand is the difference of the two models' velocities). Reports
   /// "nonholonomic_end_error" = |real (X, Y)(1) − eq14(q(1))| and
   /// "nonholonomic_max_deviation" = max over the samples of the same distance.
   std::map<std::string, double> trajectory_report(const Eigen::MatrixXd& q,
