@@ -21,6 +21,7 @@
 
 #include "metrics/arc_length.h"
 #include "metrics/christoffel.h"
+#include "metrics/paper_wheel.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
@@ -260,6 +261,31 @@ TEST(Allocation, GeneralTaskMapPathDoesNotAllocate) {
     ok = metric.acceleration(q, v, a) && ok;
     ok = metric.acceleration_tangent(q, v, dq, dv, a, da) && ok;
     ok = christoffel_acceleration(metric, q, v, a) && ok;
+    count = counting.stop();
+  }
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(count, 0);
+}
+
+TEST(Allocation, WheelMetricsDoNotAllocate) {
+  const DifferentialDrive drive(DifferentialDriveParams{0.3, 0.5});
+  const PaperWheelMetric paper(0.3, 0.5);
+  const ArcLengthMetric exact(drive, "wheel_arc_length");
+  const Eigen::VectorXd q = Eigen::Vector2d(1.0, 0.6), v = Eigen::Vector2d(0.2, -0.1);
+  Eigen::VectorXd a(2);
+  Eigen::MatrixXd G(2, 2), dq = Eigen::MatrixXd::Zero(2, 2), dv = Eigen::MatrixXd::Identity(2, 2),
+                           da(2, 2);
+  MatArray dG;
+  bool ok = true;
+  long count = 0;
+  {
+    Counting counting;
+    for (const Metric* metric :
+         {static_cast<const Metric*>(&paper), static_cast<const Metric*>(&exact)}) {
+      metric->tensor_derivatives(q, G, dG);
+      ok = metric->acceleration(q, v, a) && ok;
+      ok = metric->acceleration_tangent(q, v, dq, dv, a, da) && ok;
+    }
     count = counting.stop();
   }
   EXPECT_TRUE(ok);
