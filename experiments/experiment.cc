@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "core/version.h"
+#include "experiments/baselines.h"
 #include "experiments/machine.h"
 #include "experiments/measures.h"
 #include "metrics/christoffel.h"
@@ -75,7 +76,213 @@ json vector_json(const Eigen::VectorXd& v) {
 /// JSON has no NaN: a non-finite value is written as null rather than silently as a number.
 json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
+/// One run of an entry's sweep: the run object with the swept values put in.
+struct SweptRun {
+  json node;
+  std::string sweep_of;            ///< the entry's label; empty when it has no sweep
+  json values;                     ///< swept values by short name
+  std::vector<std::string> paths;  ///< the swept dotted paths
+};
+
+std::vector<std::string> split_path(const std::string& dotted) {
+  std::vector<std::string> parts;
+  size_t from = 0;
+  for (;;) {
+    const size_t dot = dotted.find('.', from);
+    parts.push_back(dotted.substr(from, dot - from));
+    if (dot == std::string::npos) return parts;
+    from = dot + 1;
+  }
+}
+
+/// "4", "1e-10", or a string value without its quotes: how a swept value reads in a label.
+std::string value_text(const json& value) {
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
+/// Expands `"sweep": {"integrator.steps": [4, 8]}` into one run per value (lists zipped),
+/// labelled "<label> steps=4"; an entry without a sweep is returned as it is.
+std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
+  if (!entry.is_object() || !entry.contains("sweep")) return {SweptRun{entry, "", nullptr, {}}};
+  const std::string where = path + ".sweep";
+  const json& sweep = entry.at("sweep");
+  if (!sweep.is_object() || sweep.empty()) {
+    throw ConfigError(where,
+                      "expected an object of dotted paths to lists of values, e.g. "
+                      "{\"integrator.steps\": [4, 8, 16]}");
+  }
+  if (entry.contains("baseline"))
+    throw ConfigError(where, "a baseline run has no bvp or integrator to sweep");
+  std::vector<std::string> paths, shorts;
+  size_t count = 0;
+  for (const auto& [key, values] : sweep.items()) {
+    const std::vector<std::string> parts = split_path(key);
+    const bool named = std::none_of(parts.begin(), parts.end(),
+                                    [](const std::string& part) { return part.empty(); });
+    if (parts.size() < 2 || !named || (parts[0] != "bvp" && parts[0] != "integrator")) {
+      throw ConfigError(where + "." + key,
+                        "expected a dotted path starting with bvp. or integrator. (e.g. "
+                        "integrator.steps)");
+    }
+    if (!values.is_array() || values.empty())
+      throw ConfigError(where + "." + key, "expected a non-empty array of values");
+    if (paths.empty()) count = values.size();
+    if (values.size() != count) {
+      throw ConfigError(where + "." + key, "expected " + std::to_string(count) +
+                                               " values, as many as " + paths.front() + ", got " +
+                                               std::to_string(values.size()));
+    }
+    paths.push_back(key);
+    shorts.push_back(parts.back());
+  }
+  // Short names (the last path component) unless two paths share one.
+  const bool ambiguous = std::set<std::string>(shorts.begin(), shorts.end()).size() < shorts.size();
+  if (ambiguous) shorts = paths;
+  const std::string label = entry.contains("label") && entry.at("label").is_string()
+                                ? entry.at("label").get<std::string>()
+                                : std::string();
+  std::vector<SweptRun> runs;
+  for (size_t k = 0; k < count; ++k) {
+    SweptRun run{entry, label, json::object(), paths};
+    run.node.erase("sweep");
+    std::string suffix;
+    for (size_t j = 0; j < paths.size(); ++j) {
+      const json& value = sweep.at(paths[j]).at(k);
+      const std::vector<std::string> parts = split_path(paths[j]);
+      // The integrator is optional (rk4 by default): sweep into the default when absent.
+      if (parts[0] == "integrator" && !run.node.contains("integrator"))
+        run.node["integrator"] = {{"type", "rk4"}};
+      json* at = &run.node;
+      std::string walked = path;
+      for (size_t c = 0; c + 1 < parts.size(); ++c) {
+        walked += "." + parts[c];
+        if (!at->contains(parts[c])) (*at)[parts[c]] = json::object();
+        at = &(*at)[parts[c]];
+        if (!at->is_object())
+          throw ConfigError(
+              walked, std::string("expected an object to sweep into, got ") + at->type_name());
+      }
+      (*at)[parts.back()] = value;
+      run.values[shorts[j]] = value;
+      suffix += (j == 0 ? "" : ", ") + shorts[j] + "=" + value_text(value);
+    }
+    if (run.node["label"].is_string()) run.node["label"] = label + " " + suffix;
+    runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
+/// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
+RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled) {
+  Params run(node, path, &filled);
+  RunSpec spec;
+  spec.label = run.string("label");
+  spec.repeat = run.integer("repeat", 1, 1, 100000);
+  const bool has_integrator = run.has("integrator");
+  if (run.has("baseline")) {
+    if (run.has("bvp")) throw ConfigError(path, "give either bvp or baseline, not both");
+    if (has_integrator)
+      throw ConfigError(run.field("integrator"), "a baseline does not use an integrator");
+    Params baseline = run.object("baseline");
+    spec.baseline = baseline.string("kind");
+    const std::optional<BaselineKind> kind = BaselineKindFromString(spec.baseline);
+    if (!kind) {
+      throw ConfigError(baseline.field("kind"),
+                        "unknown baseline \"" + spec.baseline +
+                            "\"; expected \"joint_linear\", \"quintic\" or \"cartesian_line\"");
+    }
+    baseline.finish();
+    if (*kind == BaselineKind::kCartesianLine &&
+        ex.robot->task_map().task_dim() != ex.robot->dof()) {
+      throw ConfigError(baseline.field("kind"), "cartesian_line needs a square task map with IK");
+    }
+    spec.solver = std::make_unique<Baseline>(*kind, *ex.robot);
+    run.finish();
+    return spec;
+  }
+  // The integrator defaults to RK4 with its default steps; the filled config records it.
+  json default_integrator = {{"type", "rk4"}};
+  const json& integrator_node = has_integrator ? run.raw("integrator") : default_integrator;
+  json& filled_integrator = filled["integrator"];
+  Params integrator(integrator_node, run.field("integrator"), &filled_integrator);
+  const auto& integrator_entry =
+      integrator_registry().find(integrator.string("type"), integrator.field("type"));
+  std::unique_ptr<Integrator> made = integrator_entry.make(integrator);
+  integrator.finish();
+
+  Params bvp = run.object("bvp");
+  const auto& bvp_entry = bvp_registry().find(bvp.string("type"), bvp.field("type"));
+  spec.solver = bvp_entry.make(bvp, ex.robot->dof(), std::move(made));
+  bvp.finish();
+  if (!spec.solver->uses_integrator()) {
+    if (has_integrator) {
+      throw ConfigError(run.field("integrator"),
+                        std::string(spec.solver->name()) + " does not use an integrator");
+    }
+    filled.erase("integrator");
+  }
+  run.finish();
+  return spec;
+}
+
+/// The closed-form reference (model.md §1): for metrics whose geodesics are straight task
+/// lines, the cartesian line through IK, when it exists and ends at q_goal.
+void find_reference(Experiment& ex) {
+  if (!ex.metric->straight_line_geodesics()) {
+    ex.reference_note = "none: the " + std::string(ex.metric->name()) +
+                        " metric's geodesics are not straight task-space lines";
+    return;
+  }
+  const CartesianLineResult line =
+      cartesian_line(*ex.robot, ex.q_start, ex.q_goal, sample_times(ex.samples));
+  if (!line.ok) {
+    ex.reference_note = "none: " + line.message;
+    return;
+  }
+  const Eigen::VectorXd end = line.trajectory.q.bottomRows(1).transpose();
+  const double miss = (end - ex.q_goal).cwiseAbs().maxCoeff();
+  if (!(miss < kPlanEndTol)) {
+    std::ostringstream msg;
+    msg << "none: the cartesian line on IK branch " << branch_text(line.branch) << " ends at q = ("
+        << end.transpose() << "), " << miss << " from q_goal (the goal is on another IK branch)";
+    ex.reference_note = msg.str();
+    return;
+  }
+  ex.reference = line.trajectory;
+  ex.reference_note = "cartesian_line (closed form IK along the task segment)";
+}
+
+double median(std::vector<double> x) {
+  std::sort(x.begin(), x.end());
+  const size_t mid = x.size() / 2;
+  return x.size() % 2 == 1 ? x[mid] : 0.5 * (x[mid - 1] + x[mid]);
+}
+
+/// Bit-identical matrices, NaN equal to NaN.
+bool identical(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         (a.array() == b.array() || (a.array().isNaN() && b.array().isNaN())).all();
+}
+
+/// Whether two solves of the same problem gave the same result (all but the time).
+bool same_result(const BvpResult& a, const BvpResult& b) {
+  const auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  const Trajectory &ta = a.trajectory, &tb = b.trajectory;
+  return a.status == b.status && a.message == b.message && a.iterations == b.iterations &&
+         a.rhs_evaluations == b.rhs_evaluations && same(a.boundary_error, b.boundary_error) &&
+         identical(a.initial_velocity, b.initial_velocity) && a.statistics == b.statistics &&
+         ta.t == tb.t && identical(ta.q, tb.q) && identical(ta.qd, tb.qd) &&
+         identical(ta.qdd, tb.qdd) && identical(ta.qddd, tb.qddd);
+}
+
 }  // namespace
+
+std::vector<double> sample_times(int samples) {
+  std::vector<double> t(static_cast<size_t>(samples));
+  for (int i = 0; i < samples; ++i)
+    t[static_cast<size_t>(i)] = static_cast<double>(i) / (samples - 1);
+  return t;
+}
 
 Experiment load_experiment(const json& config) {
   Experiment ex;
@@ -122,31 +329,31 @@ Experiment load_experiment(const json& config) {
   std::set<std::string> labels;
   for (size_t i = 0; i < runs.size(); ++i) {
     const std::string path = "runs[" + std::to_string(i) + "]";
-    json& filled = filled_runs.emplace_back(json::object());
-    Params run(runs[i], path, &filled);
-    RunSpec spec;
-    spec.label = run.string("label");
-    if (!labels.insert(spec.label).second) {
-      throw ConfigError(run.field("label"), "duplicate label \"" + spec.label + "\"");
+    const std::vector<SweptRun> expanded = expand_sweep(runs[i], path);
+    for (size_t k = 0; k < expanded.size(); ++k) {
+      const SweptRun& swept = expanded[k];
+      json& filled = filled_runs.emplace_back(json::object());
+      RunSpec spec;
+      try {
+        spec = build_run(ex, swept.node, path, filled);
+      } catch (const ConfigError& e) {
+        // A swept value at fault is named where it was written: runs[i].sweep.<path>[k].
+        for (const std::string& key : swept.paths) {
+          if (e.path() != path + "." + key) continue;
+          const std::string message = std::string(e.what()).substr(e.path().size() + 2);
+          throw ConfigError(path + ".sweep." + key + "[" + std::to_string(k) + "]", message);
+        }
+        throw;
+      }
+      if (!labels.insert(spec.label).second) {
+        throw ConfigError(path + ".label", "duplicate label \"" + spec.label + "\"");
+      }
+      spec.sweep_of = swept.sweep_of;
+      spec.sweep = swept.values;
+      ex.runs.push_back(std::move(spec));
     }
-    // The integrator defaults to RK4 with its default steps; the filled config records it.
-    json default_integrator = {{"type", "rk4"}};
-    const json& integrator_node =
-        run.has("integrator") ? run.raw("integrator") : default_integrator;
-    json& filled_integrator = filled["integrator"];
-    Params integrator(integrator_node, run.field("integrator"), &filled_integrator);
-    const auto& integrator_entry =
-        integrator_registry().find(integrator.string("type"), integrator.field("type"));
-    std::unique_ptr<Integrator> made = integrator_entry.make(integrator);
-    integrator.finish();
-
-    Params bvp = run.object("bvp");
-    const auto& bvp_entry = bvp_registry().find(bvp.string("type"), bvp.field("type"));
-    spec.solver = bvp_entry.make(bvp, ex.robot->dof(), std::move(made));
-    bvp.finish();
-    run.finish();
-    ex.runs.push_back(std::move(spec));
   }
+  find_reference(ex);
   top.finish();
   return ex;
 }
@@ -155,26 +362,48 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   RunOutcome out;
   RunSpec& spec = ex.runs.at(index);
   out.label = spec.label;
+  out.baseline = spec.baseline;
+  out.sweep_of = spec.sweep_of;
+  out.sweep = spec.sweep;
   BvpProblem problem;
   problem.metric = ex.metric.get();
   problem.q_start = ex.q_start;
   problem.q_goal = ex.q_goal;
   std::tie(problem.lower, problem.upper) = ex.robot->joint_limits();
-  problem.t_samples.resize(static_cast<size_t>(ex.samples));
-  for (int i = 0; i < ex.samples; ++i) {
-    problem.t_samples[static_cast<size_t>(i)] = static_cast<double>(i) / (ex.samples - 1);
+  problem.t_samples = sample_times(ex.samples);
+  // The same inputs `repeat` times: the first result is kept, the others must equal it.
+  for (int r = 0; r < spec.repeat; ++r) {
+    if (progress.iteration && r == 0) {
+      problem.on_iteration = [&progress, index](int iteration, double error) {
+        progress.iteration(index, iteration, error);
+      };
+    } else {
+      problem.on_iteration = nullptr;
+    }
+    BvpResult result = spec.solver->solve(problem);
+    out.runtime_samples_s.push_back(result.solve_time_s);
+    if (spec.repeat > 1 && progress.repeat)
+      progress.repeat(index, r + 1, spec.repeat, result.solve_time_s);
+    if (r == 0) {
+      out.bvp = std::move(result);
+    } else if (!same_result(out.bvp, result)) {
+      out.repeats_identical = false;
+    }
   }
-  if (progress.iteration) {
-    problem.on_iteration = [&progress, index](int iteration, double error) {
-      progress.iteration(index, iteration, error);
-    };
-  }
-  out.bvp = spec.solver->solve(problem);
-  if (!out.bvp.trajectory.empty()) {
-    out.task = task_points(ex.robot->task_map(), out.bvp.trajectory.q);
-    out.measures = compute_measures(*ex.metric, out.bvp.trajectory, out.task, ex.q_goal);
+  out.bvp.solve_time_s = median(out.runtime_samples_s);
+  if (!out.repeats_identical)
+    out.bvp.message += "; the repeats differ: the solve is not deterministic";
+  const Trajectory& traj = out.bvp.trajectory;
+  if (!traj.empty()) {
+    out.task = task_points(ex.robot->task_map(), traj.q);
+    out.measures = compute_measures(*ex.metric, traj, out.task, ex.q_goal);
     out.has_measures = true;
-    out.report = ex.robot->trajectory_report(out.bvp.trajectory.q, out.bvp.trajectory.qd);
+    out.report = ex.robot->trajectory_report(traj.q, traj.qd);
+    const Trajectory& ref = ex.reference;
+    if (!ref.empty() && ref.t == traj.t && ref.q.cols() == traj.q.cols()) {
+      out.reference_error = (traj.q - ref.q).cwiseAbs().maxCoeff();
+      out.reference_qd_error = (traj.qd - ref.qd).cwiseAbs().maxCoeff();
+    }
   }
   return out;
 }
@@ -188,13 +417,20 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
   doc["created"] = utc_timestamp();
   doc["q_start"] = vector_json(ex.q_start);
   doc["q_goal"] = vector_json(ex.q_goal);
+  doc["reference"] = ex.reference_note;
   json& runs = doc["runs"] = json::array();
   for (const RunOutcome& o : outcomes) {
     json run;
     run["label"] = o.label;
+    if (!o.baseline.empty()) run["baseline"] = o.baseline;
+    if (!o.sweep_of.empty()) {
+      run["sweep_of"] = o.sweep_of;
+      run["sweep"] = o.sweep;
+    }
     run["status"] = std::string(ToString(o.bvp.status));
     run["message"] = o.bvp.message;
     run["runtime_s"] = o.bvp.solve_time_s;
+    run["runtime_samples_s"] = o.runtime_samples_s;
     run["iterations"] = o.bvp.iterations;
     run["rhs_evaluations"] = o.bvp.rhs_evaluations;
     run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
@@ -207,6 +443,10 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
                          {"energy", finite_or_null(m.energy)},
                          {"speed_variation", finite_or_null(m.speed_variation)},
                          {"max_jerk", finite_or_null(m.max_jerk)}};
+      if (o.reference_error) {
+        run["measures"]["reference_error"] = finite_or_null(*o.reference_error);
+        run["measures"]["reference_qd_error"] = finite_or_null(*o.reference_qd_error);
+      }
       for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
       const Trajectory& t = o.bvp.trajectory;
       run["trajectory"] = {{"t", t.t},

@@ -3,6 +3,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,10 +16,14 @@
 
 namespace geo {
 
-/// One entry of a config's `runs`.
+/// One run: an entry of a config's `runs`, or one value of an entry's `sweep`.
 struct RunSpec {
   std::string label;
-  std::unique_ptr<BvpSolver> solver;
+  std::unique_ptr<BvpSolver> solver;  ///< a BVP strategy, or a Baseline planner
+  std::string baseline;               ///< the baseline's kind; empty for a BVP strategy
+  int repeat = 1;                     ///< times the solve is timed (runtime_s is their median)
+  std::string sweep_of;               ///< the swept entry's label; empty when not swept
+  nlohmann::json sweep;               ///< this run's swept values, by short name
 };
 
 /// A validated experiment: every part built, every endpoint resolved to joint coordinates.
@@ -30,7 +35,15 @@ struct Experiment {
   Eigen::VectorXd q_start, q_goal;
   int samples = 201;
   std::vector<RunSpec> runs;
+  /// The closed-form geodesic (cartesian_line) at the sample times, when the metric has
+  /// straight-line geodesics, the robot has IK and the line ends at q_goal; otherwise empty.
+  Trajectory reference;
+  /// "cartesian_line (...)", or "none: <why there is no reference>": the result's `reference`.
+  std::string reference_note;
 };
+
+/// The `samples` evenly spaced times of [0, 1], both ends included.
+std::vector<double> sample_times(int samples);
 
 /// Validates a config and builds its parts; throws ConfigError naming the field at fault
 /// (unknown names, missing or unknown fields, wrong sizes, non-finite numbers, out-of-reach
@@ -45,11 +58,20 @@ struct RunOutcome {
   Measures measures;
   Eigen::MatrixXd task;                  ///< task point at each sample
   std::map<std::string, double> report;  ///< RobotModel::trajectory_report, added to measures
+  /// max over samples and joints of |q − q_ref| and |q̇ − q̇_ref| against Experiment::reference.
+  std::optional<double> reference_error, reference_qd_error;
+  std::vector<double> runtime_samples_s;  ///< solve time of each repeat; bvp.solve_time_s is
+                                          ///< their median
+  bool repeats_identical = true;          ///< every repeat gave bit-identical results
+  std::string baseline, sweep_of;         ///< as in the RunSpec
+  nlohmann::json sweep;
 };
 
-/// Reports progress: after each solver iteration of a run, and after each run.
+/// Reports progress: after each solver iteration of a run (of its first repeat), after each
+/// repeat of a run that has several, and after each run.
 struct Progress {
   std::function<void(size_t run, int iteration, double boundary_error)> iteration;
+  std::function<void(size_t run, int repeat, int repeats, double runtime_s)> repeat;
   std::function<void(size_t run, const RunOutcome&)> run_done;
 };
 

@@ -1,4 +1,4 @@
-// The `geodesic` command line: run experiment configs, list the registered parts.
+// The `geodesic` command line: run experiment configs, compare results, list the registered parts.
 #include <unistd.h>
 
 #include <cstdio>
@@ -6,11 +6,15 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
+#include "experiments/report.h"
 #include "metrics/metric.h"
 #include "robots/robot_model.h"
 #include "solvers/bvp_solver.h"
@@ -86,14 +90,20 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
     if (quiet) return;
     std::ostringstream line;
     line << "[" << i + 1 << "/" << total << "] " << o.label << ": " << geo::ToString(o.bvp.status)
-         << " in " << o.bvp.solve_time_s * 1e3 << " ms, " << o.bvp.iterations << " iterations, "
-         << o.bvp.rhs_evaluations << " rhs evaluations; " << o.bvp.message;
+         << " in " << o.bvp.solve_time_s * 1e3 << " ms";
+    if (o.runtime_samples_s.size() > 1) line << " (median of " << o.runtime_samples_s.size() << ")";
+    line << ", " << o.bvp.iterations << " iterations, " << o.bvp.rhs_evaluations
+         << " rhs evaluations; " << o.bvp.message;
     std::cerr << line.str() << "\n";
   };
   if (verbose && !quiet) {
     progress.iteration = [&](size_t i, int iteration, double error) {
       std::cerr << "[" << i + 1 << "/" << total << "] " << experiment.runs[i].label
                 << ": iteration " << iteration << ", boundary error " << error << "\n";
+    };
+    progress.repeat = [&](size_t i, int repeat, int repeats, double runtime_s) {
+      std::cerr << "[" << i + 1 << "/" << total << "] " << experiment.runs[i].label << ": repeat "
+                << repeat << "/" << repeats << " in " << runtime_s * 1e3 << " ms\n";
     };
   }
   if (!quiet) std::cerr << "experiment " << experiment.name << ": " << total << " run(s)\n";
@@ -106,6 +116,32 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
   }
   if (!quiet && out_path != "-") std::cerr << "wrote " << out_path << "\n";
   return all_converged ? kExitOk : kExitNotConverged;
+}
+
+/// `geodesic report`: one Markdown table per result file, to `out_path` (default stdout).
+/// Every file is read and checked before anything is written.
+int report_command(const std::vector<std::string>& result_paths, const std::string& out_path) {
+  std::string text;
+  for (const std::string& path : result_paths) {
+    std::ifstream in(path);
+    if (!in) return invalid(path + ": cannot open the result file");
+    std::stringstream content;
+    content << in.rdbuf();
+    try {
+      if (!text.empty()) text += "\n";
+      text += geo::report_markdown(nlohmann::json::parse(content.str()));
+    } catch (const nlohmann::json::exception& e) {
+      return invalid(path + ": not JSON: " + e.what());
+    } catch (const std::invalid_argument& e) {
+      return invalid(path + ": " + e.what());
+    }
+  }
+  std::string error;
+  if (!write_atomically(out_path.empty() ? "-" : out_path, text, &error)) {
+    std::cerr << "error: " << error << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
 }
 
 template <class RegistryT>
@@ -132,6 +168,13 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "no progress lines on stderr");
   run->add_flag("--verbose,-v", verbose, "also a progress line per solver iteration");
 
+  std::vector<std::string> result_paths;
+  std::string report_out;
+  CLI::App* report =
+      app.add_subcommand("report", "print a Markdown table comparing the runs of result files");
+  report->add_option("results", result_paths, "result files (JSON) of geodesic run")->required();
+  report->add_option("--out,-o", report_out, "Markdown file (default - : stdout)");
+
   CLI::App* list =
       app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
 
@@ -143,6 +186,7 @@ int main(int argc, char** argv) {
     return invalid(e.what());
   }
   if (run->parsed()) return run_command(config_path, out_path, quiet, verbose);
+  if (report->parsed()) return report_command(result_paths, report_out);
   if (list->parsed()) {
     list_registry(geo::robot_registry(), "robot models");
     list_registry(geo::metric_registry(), "metrics");

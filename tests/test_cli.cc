@@ -418,6 +418,32 @@ const BadInput kBadInputs[] = {
     {"start_joints_and_position",
      set("/start/joints", {0.1, 0.2, 0.3}),
      {"start: give either joints or position, not both"}},
+
+    // Baselines, sweeps and repeats.
+    {"baseline_and_bvp",
+     set("/runs/0/baseline", {{"kind", "quintic"}}),
+     {"runs[0]: give either bvp or baseline, not both"}},
+    {"baseline_and_integrator",
+     both(erase("/runs/0/bvp"), set("/runs/0/baseline", {{"kind", "joint_linear"}})),
+     {"runs[0].integrator: a baseline does not use an integrator"}},
+    {"unknown_baseline_kind",
+     add_second_run({{"label", "b"}, {"baseline", {{"kind", "spline"}}}}),
+     {"runs[1].baseline.kind: unknown baseline \"spline\"; expected \"joint_linear\""}},
+    {"sweep_path_without_prefix",
+     set("/runs/0/sweep", {{"steps", {4, 8}}}),
+     {"runs[0].sweep.steps: expected a dotted path starting with bvp. or integrator."}},
+    {"sweep_lists_of_unequal_length",
+     set("/runs/0/sweep", {{"integrator.steps", {4, 8}}, {"bvp.tol", {1e-9}}}),
+     {"runs[0].sweep.integrator.steps: expected 1 values, as many as bvp.tol, got 2"}},
+    {"sweep_empty_list",
+     set("/runs/0/sweep", {{"integrator.steps", json::array()}}),
+     {"runs[0].sweep.integrator.steps: expected a non-empty array of values"}},
+    {"sweep_bad_value",
+     set("/runs/0/sweep", {{"integrator.steps", {8, -1}}}),
+     {"runs[0].sweep.integrator.steps[1]: expected an integer in [1, "}},
+    {"zero_repeat",
+     set("/runs/0/repeat", 0),
+     {"runs[0].repeat: expected an integer in [1, ", "got 0"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cli, RejectsInvalidInput, ::testing::ValuesIn(kBadInputs),
@@ -662,6 +688,90 @@ TEST(CliRun, SameConfigGivesIdenticalTrajectories) {
     EXPECT_EQ(first.doc["runs"][i]["measures"], second.doc["runs"][i]["measures"]) << i;
   }
   EXPECT_EQ(first.doc["config"], second.doc["config"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// `geodesic report`.
+
+TEST(CliReport, TablesEveryRunOfAProducedResult) {
+  Sandbox box;
+  const fs::path result = box.work() / "result.json";
+  const CliRun ran = box.run({"run", shipped_config("paper_3r_baselines.json").string(), "--out",
+                              result.string(), "--quiet"});
+  ASSERT_EQ(ran.exit_code, kExitOk) << ran.err;
+  const json doc = json::parse(read_text(result));
+  EXPECT_EQ(doc["reference"], "cartesian_line (closed form IK along the task segment)");
+  for (const json& run : doc["runs"]) {
+    EXPECT_TRUE(run["measures"]["reference_error"].is_number()) << run["label"];
+    EXPECT_EQ(run["runtime_samples_s"].size(), 5u) << run["label"];
+  }
+  EXPECT_EQ(doc["runs"][1]["baseline"], "joint_linear");
+  EXPECT_FALSE(doc["runs"][0].contains("baseline"));
+
+  const CliRun r = box.run({"report", result.string()});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(r.out.starts_with("## paper_3r_baselines — code ")) << r.out;
+  EXPECT_NE(r.out.find(", created " + doc["created"].get<std::string>()), std::string::npos);
+  EXPECT_NE(r.out.find("| label | status | iterations | runtime (ms) | boundary_error | "
+                       "reference_error | reference_qd_error | straightness | length | energy | "
+                       "speed_variation | max_jerk |\n"),
+            std::string::npos)
+      << r.out;
+  for (const json& run : doc["runs"]) {
+    EXPECT_NE(r.out.find("\n| " + run["label"].get<std::string>() + " | converged | "),
+              std::string::npos)
+        << run["label"] << " missing in:\n"
+        << r.out;
+  }
+  // Lengths in %.6g: the straight segment is 0.272777 long.
+  EXPECT_NE(r.out.find(" | 0.272777 | "), std::string::npos) << r.out;
+
+  // Two files: one table each; --out writes the same text to a file.
+  const CliRun two = box.run({"report", result.string(), result.string()});
+  EXPECT_EQ(two.exit_code, kExitOk) << two.err;
+  EXPECT_EQ(two.out, r.out + "\n" + r.out);
+  const fs::path md = box.work() / "report.md";
+  const CliRun to_file = box.run({"report", result.string(), "--out", md.string()});
+  EXPECT_EQ(to_file.exit_code, kExitOk) << to_file.err;
+  EXPECT_EQ(to_file.out, "");
+  EXPECT_EQ(read_text(md), r.out);
+}
+
+TEST(CliReport, BadFilesExitTwoWithOneErrorLine) {
+  Sandbox box;
+  const fs::path config = box.write_config("config.json", paper_3r_config());
+  const fs::path garbage = box.write_config("garbage.json", "{\"runs\": [");
+  const fs::path not_result = box.write_config("other.json", R"({"name": "x", "runs": [{}]})");
+  const std::pair<fs::path, std::string> cases[] = {
+      {box.work() / "missing.json", "missing.json: cannot open the result file"},
+      {garbage, "garbage.json: not JSON: "},
+      {not_result, "other.json: not a geodesic result: runs[0] has no label"},
+      {config, "config.json: not a geodesic result: runs[0] has no status"},
+  };
+  for (const auto& [path, expected] : cases) {
+    const CliRun r = box.run({"report", path.string()});
+    expect_one_error_line(r);
+    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "");
+  }
+}
+
+TEST(CliRun, VerboseReportsEachRepeat) {
+  json config = paper_3r_config();
+  config["runs"][0]["repeat"] = 3;
+  config["runs"].push_back(
+      {{"label", "quintic"}, {"baseline", {{"kind", "quintic"}}}, {"repeat", 2}});
+  Sandbox box;
+  const fs::path path = box.write_config("config.json", config);
+  const CliRun r = box.run({"run", path.string(), "--out", (box.work() / "r.json").string(), "-v"});
+  EXPECT_EQ(r.exit_code, kExitOk) << r.err;
+  for (const char* line : {"rk4-shooting: repeat 3/3 in ", "quintic: repeat 2/2 in ",
+                           "(median of 3)", "quintic: converged in "}) {
+    EXPECT_NE(r.err.find(line), std::string::npos) << line << " in:\n" << r.err;
+  }
+  // Newton iterations are reported for the first repeat only.
+  EXPECT_EQ(r.err.find("iteration 0, boundary error"), r.err.rfind("iteration 0, boundary error"));
 }
 
 }  // namespace
