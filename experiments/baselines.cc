@@ -174,14 +174,17 @@ CartesianLineResult cartesian_line(const RobotModel& robot, const Eigen::VectorX
     const Vec qddd = -lu.solve(Vec(3.0 * hessian_uw(jet, qd, qdd) + T * qd));
     if (!qd.allFinite() || !qdd.allFinite() || !qddd.allFinite())
       return failed(SolveStatus::kSingularJacobian, at.str() + "non-finite derivatives");
-    // A switch of IK solution between samples shows as a step the velocities do not explain.
+    // A switch of IK solution between samples, or a singularity that the samples straddle,
+    // shows as a step that the trapezoid rule on the velocities does not explain.
     if (i > 0) {
       const double h = ti - t[static_cast<size_t>(i - 1)];
       const double jump = (q - q_prev - 0.5 * h * (qd + qd_prev)).cwiseAbs().maxCoeff();
       const double scale = h * (qd.cwiseAbs().maxCoeff() + qd_prev.cwiseAbs().maxCoeff());
       if (jump > 0.1 * scale + 1e-9) {
         std::ostringstream msg;
-        msg << at.str() << "the IK solution jumps by " << jump << " from the previous sample";
+        msg << at.str() << "the IK solution moves " << jump
+            << " more than its velocity explains since t = " << t[static_cast<size_t>(i - 1)]
+            << " (a switch of IK solution, or a singularity of J between the samples)";
         return failed(SolveStatus::kInvalidInput, msg.str());
       }
     }

@@ -128,8 +128,8 @@ std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
       throw ConfigError(where + "." + key, "expected a non-empty array of values");
     if (paths.empty()) count = values.size();
     if (values.size() != count) {
-      throw ConfigError(where + "." + key, "expected " + std::to_string(count) +
-                                               " values, as many as " + paths.front() + ", got " +
+      throw ConfigError(where + "." + key, "expected as many values as " + paths.front() + " (" +
+                                               std::to_string(count) + "), got " +
                                                std::to_string(values.size()));
     }
     paths.push_back(key);
@@ -166,7 +166,8 @@ std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
       run.values[shorts[j]] = value;
       suffix += (j == 0 ? "" : ", ") + shorts[j] + "=" + value_text(value);
     }
-    if (run.node["label"].is_string()) run.node["label"] = label + " " + suffix;
+    if (run.node.contains("label") && run.node["label"].is_string())
+      run.node["label"] = label + " " + suffix;
     runs.push_back(std::move(run));
   }
   return runs;

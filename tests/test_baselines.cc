@@ -152,18 +152,22 @@ TEST(Baselines, CartesianLineDerivativesMatchFiniteDifferences) {
 }
 
 TEST(Baselines, CartesianLineReportsWhereIkFails) {
-  const PaperCase c;
-  // An arm with l3 = 0.5 cannot reach within |l2 − l3| = 0.5 of its shoulder (the origin);
-  // the segment from (1, 0, 0.2) to (−1, 0.1, 0.2) passes 0.21 from it.
+  // An arm with l3 = 0.5 cannot reach within |l2 − l3| = 0.5 of its shoulder (the origin):
+  // the segment from (1, 0, 0.2) to (−1, 0.1, 0.2) enters that ball at t = 0.2715, where
+  // θ3 = π and J is singular. With samples 0.01 apart the line is refused at the last sample
+  // before it (q̇ blows up as 1/√(distance to the boundary)); with a sample just past it, there.
   const PaperMobile3r arm(PaperMobile3rParams{.d = 0.0, .h = 0.0, .l2 = 1.0, .l3 = 0.5});
   const Eigen::VectorXd q0 = arm.inverse_kinematics(Eigen::Vector3d(1.0, 0.0, 0.2), {}).q;
   const Eigen::VectorXd q1 = arm.inverse_kinematics(Eigen::Vector3d(-1.0, 0.1, 0.2), {}).q;
   const CartesianLineResult line = cartesian_line(arm, q0, q1, times(101));
   EXPECT_FALSE(line.ok);
   EXPECT_EQ(line.failure, SolveStatus::kInvalidInput);
-  EXPECT_NE(line.message.find("cartesian line at t = "), std::string::npos) << line.message;
-  EXPECT_NE(line.message.find("IK fails"), std::string::npos) << line.message;
+  EXPECT_TRUE(line.message.starts_with("cartesian line at t = 0.27: ")) << line.message;
+  EXPECT_NE(line.message.find("or a singularity of J"), std::string::npos) << line.message;
   EXPECT_TRUE(line.trajectory.empty());
+  const CartesianLineResult past = cartesian_line(arm, q0, q1, {0.0, 0.1, 0.2, 0.272});
+  EXPECT_TRUE(past.message.starts_with("cartesian line at t = 0.272: IK fails: ")) << past.message;
+  EXPECT_NE(past.message.find("inside the inner reach"), std::string::npos) << past.message;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -219,9 +223,10 @@ TEST(BaselineRuns, MeasuredLikeSolvesAndNeverShorterThanTheGeodesic) {
   // stops at rest, most.
   EXPECT_GT(out[1].measures.straightness, 1e-4);
   // The quintic retimes the joint-linear path: the same task path, so the same length and
-  // straightness (length is invariant under reparametrisation; Simpson's error ~h⁴).
+  // straightness (length is invariant under reparametrisation, up to Simpson's O(h⁴); the
+  // largest sampled distance, up to sampling the same path at other points, O(h²)).
   EXPECT_NEAR(out[2].measures.length, out[1].measures.length, 1e-8);
-  EXPECT_NEAR(out[2].measures.straightness, out[1].measures.straightness, 1e-15);
+  EXPECT_NEAR(out[2].measures.straightness, out[1].measures.straightness, 1e-6);
   EXPECT_GT(out[2].measures.speed_variation, out[1].measures.speed_variation);
   EXPECT_GT(out[2].measures.energy, out[1].measures.energy);
   EXPECT_LE(out[3].measures.straightness, 1e-14);
@@ -327,7 +332,7 @@ TEST(Sweeps, InvalidSweepsNameTheField) {
                 .find("runs[0].sweep.integrator.steps: expected a non-empty array"),
             std::string::npos);
   EXPECT_NE(config_error(sweep_config({{"bvp.tol", {1e-9, 1e-10}}, {"integrator.steps", {4}}}))
-                .find("runs[0].sweep.integrator.steps: expected 2 values, as many as bvp.tol, "
+                .find("runs[0].sweep.integrator.steps: expected as many values as bvp.tol (2), "
                       "got 1"),
             std::string::npos);
   EXPECT_NE(config_error(sweep_config(json::object())).find("runs[0].sweep: expected an object"),

@@ -434,7 +434,7 @@ const BadInput kBadInputs[] = {
      {"runs[0].sweep.steps: expected a dotted path starting with bvp. or integrator."}},
     {"sweep_lists_of_unequal_length",
      set("/runs/0/sweep", {{"integrator.steps", {4, 8}}, {"bvp.tol", {1e-9}}}),
-     {"runs[0].sweep.integrator.steps: expected 1 values, as many as bvp.tol, got 2"}},
+     {"runs[0].sweep.integrator.steps: expected as many values as bvp.tol (1), got 2"}},
     {"sweep_empty_list",
      set("/runs/0/sweep", {{"integrator.steps", json::array()}}),
      {"runs[0].sweep.integrator.steps: expected a non-empty array of values"}},
@@ -741,8 +741,9 @@ TEST(CliReport, TablesEveryRunOfAProducedResult) {
 TEST(CliReport, BadFilesExitTwoWithOneErrorLine) {
   Sandbox box;
   const fs::path config = box.write_config("config.json", paper_3r_config());
-  const fs::path garbage = box.write_config("garbage.json", "{\"runs\": [");
-  const fs::path not_result = box.write_config("other.json", R"({"name": "x", "runs": [{}]})");
+  const fs::path garbage = box.write_config("garbage.json", std::string("{\"runs\": ["));
+  const fs::path not_result =
+      box.write_config("other.json", std::string(R"({"name": "x", "runs": [{}]})"));
   const std::pair<fs::path, std::string> cases[] = {
       {box.work() / "missing.json", "missing.json: cannot open the result file"},
       {garbage, "garbage.json: not JSON: "},
