@@ -121,12 +121,13 @@ TEST(Baselines, CartesianLineIsTheShootingGeodesic) {
     const BvpResult geodesic = shooting_geodesic(c, q0, q1, 201);
     ASSERT_EQ(geodesic.status, SolveStatus::kConverged) << geodesic.message;
     const Trajectory &a = line.trajectory, &b = geodesic.trajectory;
-    EXPECT_LE(max_abs(a.q - b.q), 1e-8) << elbow;
-    EXPECT_LE(max_abs(a.qd - b.qd), 1e-8) << elbow;
-    EXPECT_LE(max_abs(a.qdd - b.qdd), 1e-8) << elbow;
+    // RK4 at 400 steps is O(h⁴) ≈ 1e-12 from the exact geodesic (observed ~2e-15).
+    EXPECT_LE(max_abs(a.q - b.q), 1e-12) << elbow;
+    EXPECT_LE(max_abs(a.qd - b.qd), 1e-12) << elbow;
+    EXPECT_LE(max_abs(a.qdd - b.qdd), 1e-12) << elbow;
     // The geodesic's jerk comes from the metric's spray tangent, the line's from the task
     // map's third derivative: two independent routes to d³q/dt³.
-    EXPECT_LE(max_abs(a.qddd - b.qddd), 1e-7) << elbow;
+    EXPECT_LE(max_abs(a.qddd - b.qddd), 1e-11) << elbow;
     record(std::string("line_vs_shooting_q_") + elbow, max_abs(a.q - b.q));
     record(std::string("line_vs_shooting_qddd_") + elbow, max_abs(a.qddd - b.qddd));
     EXPECT_LE(max_abs(a.q.bottomRows(1).transpose() - q1), 1e-13);
