@@ -333,16 +333,6 @@ TEST(Allocation, WheelMetricsDoNotAllocate) {
   EXPECT_EQ(count, 0);
 }
 
-/// Copies each output into preallocated storage.
-class Store final : public OdeObserver {
- public:
-  explicit Store(Eigen::MatrixXd& rows) : rows_(rows) {}
-  void at(int index, double, VecIn y, VecIn) override { rows_.row(index) = y.transpose(); }
-
- private:
-  Eigen::MatrixXd& rows_;
-};
-
 TEST(Allocation, Rk4GeodesicIntegrationDoesNotAllocateAfterWarmUp) {
   const PaperCase c;
   const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
