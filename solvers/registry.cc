@@ -1,4 +1,5 @@
 #include "solvers/bvp_solver.h"
+#include "solvers/cvode.h"
 #include "solvers/integrator.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
@@ -7,10 +8,16 @@ namespace geo {
 
 const IntegratorRegistry& integrator_registry() {
   static const IntegratorRegistry registry(
-      "integrator", {
-                        {"rk4", "classical Runge-Kutta, fixed step; param steps (default 400)",
-                         &Rk4::from_params},
-                    });
+      "integrator",
+      {
+          {"rk4", "classical Runge-Kutta, fixed step; param steps (default 400)",
+           &Rk4::from_params},
+          {"cvode",
+           "SUNDIALS CVODES, adaptive Adams or BDF with the exact Jacobian and forward "
+           "sensitivities; params method (adams | bdf, default adams), rtol (1e-10), "
+           "atol (1e-12), max_steps (100000), max_step (0 = no limit)",
+           &Cvode::from_params},
+      });
   return registry;
 }
 

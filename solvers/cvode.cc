@@ -1,0 +1,414 @@
+#include "solvers/cvode.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <type_traits>
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+namespace geo {
+
+namespace {
+
+// Owners of the SUNDIALS objects: each is released exactly once, whatever path leaves.
+struct ContextFree {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorFree {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct VectorArrayFree {
+  int count = 0;
+  void operator()(N_Vector* vs) const { N_VDestroyVectorArray(vs, count); }
+};
+struct MatrixFree {
+  void operator()(SUNMatrix A) const { SUNMatDestroy(A); }
+};
+struct LinearSolverFree {
+  void operator()(SUNLinearSolver ls) const { SUNLinSolFree(ls); }
+};
+struct MemoryFree {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+/// The name of a CVODE return flag ("CV_TOO_MUCH_WORK"); CVODE allocates it for the caller.
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string text = name != nullptr ? name : "CV_UNKNOWN";
+  std::free(name);
+  return text;
+}
+
+bool is_rhs_failure(int flag) {
+  switch (flag) {
+    case CV_RHSFUNC_FAIL:
+    case CV_FIRST_RHSFUNC_ERR:
+    case CV_REPTD_RHSFUNC_ERR:
+    case CV_UNREC_RHSFUNC_ERR:
+    case CV_SRHSFUNC_FAIL:
+    case CV_FIRST_SRHSFUNC_ERR:
+    case CV_REPTD_SRHSFUNC_ERR:
+    case CV_UNREC_SRHSFUNC_ERR:
+      return true;
+    default:
+      return false;
+  }
+}
+
+Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
+}
+
+/// The corrector of the sensitivities. Staggered: the state's Newton iteration converges
+/// first, without touching the sensitivities, and only then is the (linear) sensitivity system
+/// solved with the same iteration matrix; the simultaneous corrector would evaluate the
+/// sensitivity right-hand side (a full variational rhs()) in every iteration of the state's.
+constexpr int kCorrector = CV_STAGGERED;
+
+}  // namespace
+
+struct Cvode::Instance {
+  int m = 0;  // base dimension
+  int k = 0;  // sensitivities
+  // Declared in the order of construction, so destruction runs in the reverse.
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> x;
+  std::unique_ptr<N_Vector, VectorArrayFree> s;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree> A;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverFree> ls;
+  std::unique_ptr<void, MemoryFree> mem;
+};
+
+/// The SUNDIALS callbacks; user_data is the Cvode integrator.
+struct Cvode::Callbacks {
+  /// A non-finite derivative (or state) is reported as recoverable: a smaller step may avoid
+  /// the overflow, and CVODE gives up with a named flag when it does not.
+  static int reject_non_finite(Cvode& self, double t) {
+    if (!self.non_finite_) {
+      self.non_finite_ = true;
+      self.non_finite_t_ = t;
+    }
+    return 1;
+  }
+
+  static int rhs(double t, N_Vector x, N_Vector xdot, void* user_data) {
+    Cvode& self = *static_cast<Cvode*>(user_data);
+    const auto xv = view(x);
+    auto fv = view(xdot);
+    if (!xv.allFinite()) return reject_non_finite(self, t);
+    ++self.rhs_calls_;
+    const int code = self.ode_->base_rhs(t, xv, fv);
+    if (code != 0) return code;
+    return fv.allFinite() ? 0 : reject_non_finite(self, t);
+  }
+
+  /// All k sensitivity derivatives in one call of the system's rhs() on y = (x, s_1..s_k).
+  static int sensitivity_rhs(int k, double t, N_Vector x, N_Vector /*xdot*/, N_Vector* s,
+                             N_Vector* sdot, void* user_data, N_Vector /*tmp1*/,
+                             N_Vector /*tmp2*/) {
+    Cvode& self = *static_cast<Cvode*>(user_data);
+    const Eigen::Index m = N_VGetLength(x);
+    self.y_full_.head(m) = view(x);
+    for (int i = 0; i < k; ++i) self.y_full_.segment((i + 1) * m, m) = view(s[i]);
+    if (!self.y_full_.allFinite()) return reject_non_finite(self, t);
+    ++self.rhs_calls_;
+    const int code = self.ode_->rhs(t, self.y_full_, self.ydot_full_);
+    if (code != 0) return code;
+    for (int i = 0; i < k; ++i) {
+      auto si = view(sdot[i]);
+      si = self.ydot_full_.segment((i + 1) * m, m);
+      if (!si.allFinite()) return reject_non_finite(self, t);
+    }
+    return 0;
+  }
+
+  static int jacobian(double t, N_Vector x, N_Vector /*fx*/, SUNMatrix J, void* user_data,
+                      N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+    Cvode& self = *static_cast<Cvode*>(user_data);
+    const auto xv = view(x);
+    if (!xv.allFinite()) return reject_non_finite(self, t);
+    Eigen::Map<Eigen::MatrixXd> jac(SUNDenseMatrix_Data(J), xv.size(), xv.size());
+    const int code = self.ode_->base_jacobian(t, xv, jac);
+    if (code != 0) return code;
+    return jac.allFinite() ? 0 : reject_non_finite(self, t);
+  }
+
+  static void error(int /*code*/, const char* module, const char* function, char* msg,
+                    void* user_data) {
+    Cvode& self = *static_cast<Cvode*>(user_data);
+    self.last_error_.assign(module != nullptr ? module : "CVODES");
+    self.last_error_.append(function != nullptr ? std::string("::") + function : "");
+    self.last_error_.append(": ").append(msg != nullptr ? msg : "");
+  }
+};
+
+bool CvodeOptions::IsValid(std::string* error) const {
+  std::ostringstream msg;
+  if (!(rtol > 0.0 && rtol < 1.0)) {
+    msg << "rtol: expected a number in (0, 1), got " << rtol;
+  } else if (!(atol > 0.0 && std::isfinite(atol))) {
+    msg << "atol: expected a positive number, got " << atol;
+  } else if (max_steps < 1) {
+    msg << "max_steps: expected a positive integer, got " << max_steps;
+  } else if (!(max_step >= 0.0 && std::isfinite(max_step))) {
+    msg << "max_step: expected a non-negative number (0 for no limit), got " << max_step;
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = msg.str();
+  return false;
+}
+
+Cvode::Cvode(const CvodeOptions& options) : options_(options) {}
+
+Cvode::~Cvode() = default;
+
+std::unique_ptr<Integrator> Cvode::from_params(Params& params) {
+  CvodeOptions o;
+  o.method = params.choice("method", {"adams", "bdf"}, "adams") == "adams"
+                 ? CvodeOptions::Method::kAdams
+                 : CvodeOptions::Method::kBdf;
+  o.rtol = params.number("rtol", o.rtol);
+  o.atol = params.number("atol", o.atol);
+  o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 1000000000);
+  o.max_step = params.number("max_step", o.max_step);
+  std::string error;
+  if (!o.IsValid(&error)) {
+    const size_t colon = error.find(':');
+    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
+  }
+  return std::make_unique<Cvode>(o);
+}
+
+bool Cvode::prepare(int m, int k, std::string& message) {
+  if (instance_ && instance_->m == m && instance_->k == k) return true;
+  // A plain system of the same base dimension reuses an instance with sensitivities.
+  if (instance_ && instance_->m == m && k == 0) return true;
+  instance_.reset();
+  auto fail = [&](const char* what, int flag = 0) {
+    message = std::string("CVODE set-up failed: ") + what;
+    if (flag != 0) message += " returned " + flag_name(flag);
+    if (!last_error_.empty()) message += " (" + last_error_ + ")";
+    return false;
+  };
+  auto in = std::make_unique<Instance>();
+  in->m = m;
+  in->k = k;
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr) return fail("SUNContext_Create");
+  in->ctx.reset(ctx);
+  in->x.reset(N_VNew_Serial(m, ctx));
+  if (!in->x) return fail("N_VNew_Serial");
+  N_VConst(0.0, in->x.get());
+  in->A.reset(SUNDenseMatrix(m, m, ctx));
+  if (!in->A) return fail("SUNDenseMatrix");
+  in->ls.reset(SUNLinSol_Dense(in->x.get(), in->A.get(), ctx));
+  if (!in->ls) return fail("SUNLinSol_Dense");
+  in->mem.reset(
+      CVodeCreate(options_.method == CvodeOptions::Method::kAdams ? CV_ADAMS : CV_BDF, ctx));
+  if (!in->mem) return fail("CVodeCreate");
+  void* mem = in->mem.get();
+  int flag = CVodeSetErrHandlerFn(mem, &Callbacks::error, this);
+  if (flag != CV_SUCCESS) return fail("CVodeSetErrHandlerFn", flag);
+  if ((flag = CVodeSetUserData(mem, this)) != CV_SUCCESS) return fail("CVodeSetUserData", flag);
+  if ((flag = CVodeInit(mem, &Callbacks::rhs, 0.0, in->x.get())) != CV_SUCCESS)
+    return fail("CVodeInit", flag);
+  if ((flag = CVodeSStolerances(mem, options_.rtol, options_.atol)) != CV_SUCCESS)
+    return fail("CVodeSStolerances", flag);
+  if ((flag = CVodeSetLinearSolver(mem, in->ls.get(), in->A.get())) != CV_SUCCESS)
+    return fail("CVodeSetLinearSolver", flag);
+  if ((flag = CVodeSetMaxNumSteps(mem, options_.max_steps)) != CV_SUCCESS)
+    return fail("CVodeSetMaxNumSteps", flag);
+  if ((flag = CVodeSetMaxStep(mem, options_.max_step)) != CV_SUCCESS)
+    return fail("CVodeSetMaxStep", flag);
+  if (k > 0) {
+    in->s = std::unique_ptr<N_Vector, VectorArrayFree>(N_VCloneVectorArray(k, in->x.get()),
+                                                       VectorArrayFree{k});
+    if (!in->s) return fail("N_VCloneVectorArray");
+    for (int i = 0; i < k; ++i) N_VConst(0.0, in->s.get()[i]);
+    if ((flag = CVodeSensInit(mem, k, kCorrector, &Callbacks::sensitivity_rhs, in->s.get())) !=
+        CV_SUCCESS)
+      return fail("CVodeSensInit", flag);
+    if ((flag = CVodeSensEEtolerances(mem)) != CV_SUCCESS)
+      return fail("CVodeSensEEtolerances", flag);
+    if ((flag = CVodeSetSensErrCon(mem, SUNTRUE)) != CV_SUCCESS)
+      return fail("CVodeSetSensErrCon", flag);
+  }
+  instance_ = std::move(in);
+  return true;
+}
+
+IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                                   OdeObserver* observer) {
+  IntegrationResult result;
+  result.t_reached = t_out.empty() ? 0.0 : t_out.front();
+  const int n = ode.dimension(), k = ode.sensitivity_count(), m = ode.base_dimension();
+  std::ostringstream msg;
+  if (t_out.size() < 2 || !(t_out.back() > t_out.front())) {
+    msg << "cvode needs at least two increasing output times";
+  } else if (y.size() != n || m * (k + 1) != n || m < 1) {
+    msg << "cvode: state of size " << y.size() << " for a system of dimension " << n << " with "
+        << k << " sensitivities";
+  } else if (!y.allFinite()) {
+    msg << "cvode: initial state is not finite";
+  }
+  for (size_t i = 1; i < t_out.size() && msg.tellp() == 0; ++i) {
+    if (!(t_out[i] >= t_out[i - 1])) msg << "cvode: output times must not decrease";
+  }
+  if (msg.tellp() != 0) {
+    result.status = IntegrationStatus::kStepFailed;
+    result.message = msg.str();
+    return result;
+  }
+
+  ode_ = &ode;
+  rhs_calls_ = 0;
+  non_finite_ = false;
+  last_error_.clear();
+  if (y_full_.size() != n) {
+    y_full_.resize(n);
+    ydot_full_.resize(n);
+  }
+  const auto failed = [&](IntegrationStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    result.rhs_evaluations = rhs_calls_;
+    ode_ = nullptr;
+    return result;
+  };
+  std::string setup_error;
+  if (!prepare(m, k, setup_error)) return failed(IntegrationStatus::kStepFailed, setup_error);
+
+  Instance& in = *instance_;
+  void* mem = in.mem.get();
+  const double t0 = t_out.front(), t1 = t_out.back();
+  auto x = view(in.x.get());
+  x = y.head(m);
+  for (int i = 0; i < k; ++i) view(in.s.get()[i]) = y.segment((i + 1) * m, m);
+
+  const auto setup_failed = [&](const char* what, int flag) {
+    std::string text = std::string("CVODE set-up failed: ") + what + " returned " + flag_name(flag);
+    if (!last_error_.empty()) text += " (" + last_error_ + ")";
+    return failed(IntegrationStatus::kStepFailed, text);
+  };
+  int flag = CVodeReInit(mem, t0, in.x.get());
+  if (flag != CV_SUCCESS) return setup_failed("CVodeReInit", flag);
+  if (k > 0) {
+    if ((flag = CVodeSensReInit(mem, kCorrector, in.s.get())) != CV_SUCCESS)
+      return setup_failed("CVodeSensReInit", flag);
+  } else if (in.k > 0) {
+    if ((flag = CVodeSensToggleOff(mem)) != CV_SUCCESS)
+      return setup_failed("CVodeSensToggleOff", flag);
+  }
+  if ((flag = CVodeSetStopTime(mem, t1)) != CV_SUCCESS)
+    return setup_failed("CVodeSetStopTime", flag);
+  if ((flag = CVodeSetJacFn(mem, ode.has_jacobian() ? &Callbacks::jacobian : nullptr)) !=
+      CV_SUCCESS)
+    return setup_failed("CVodeSetJacFn", flag);
+
+  // y = (x, s_1..s_k) at the current output; ẏ from the system's rhs for the observer.
+  const auto report = [&](size_t index, double t) {
+    const int code = ode.rhs(t, y, ydot_full_);
+    ++rhs_calls_;
+    if (code != 0) {
+      std::ostringstream text;
+      text << "right-hand side failed (code " << code << ") at output t = " << t;
+      result.status = IntegrationStatus::kRhsFailed;
+      result.message = text.str();
+      return false;
+    }
+    if (!ydot_full_.allFinite()) {
+      std::ostringstream text;
+      text << "right-hand side became non-finite at output t = " << t;
+      result.status = IntegrationStatus::kNonFinite;
+      result.message = text.str();
+      return false;
+    }
+    observer->at(static_cast<int>(index), t, y, ydot_full_);
+    return true;
+  };
+
+  size_t next = 0;
+  if (observer != nullptr) {
+    for (; next < t_out.size() && t_out[next] <= t0; ++next) {
+      if (!report(next, t_out[next])) return failed(result.status, result.message);
+    }
+  } else {
+    next = t_out.size() - 1;  // no intermediate output: straight to the end
+  }
+  double t_reached = t0;
+  while (next < t_out.size()) {
+    const double tout = t_out[next];
+    if (tout > t_reached) {
+      flag = CVode(mem, tout, in.x.get(), &t_reached, CV_NORMAL);
+      result.t_reached = t_reached;
+      if (flag < 0) {
+        std::ostringstream text;
+        IntegrationStatus status =
+            is_rhs_failure(flag) ? IntegrationStatus::kRhsFailed : IntegrationStatus::kStepFailed;
+        if (non_finite_) {
+          status = IntegrationStatus::kNonFinite;
+          text << "state or right-hand side became non-finite at t = " << non_finite_t_ << "; ";
+        }
+        text << "CVODE failed at t = " << t_reached << ": " << flag_name(flag);
+        if (flag == CV_TOO_MUCH_WORK) {
+          text << " (max_steps " << options_.max_steps << " reached)";
+        } else if (!last_error_.empty()) {
+          text << " (" << last_error_ << ")";
+        }
+        // The state reached (the last successful step), for callers that inspect it.
+        y.head(m) = x;
+        if (k > 0 && CVodeGetSensDky(mem, t_reached, 0, in.s.get()) == CV_SUCCESS) {
+          for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(in.s.get()[i]);
+        }
+        long steps = 0;
+        if (CVodeGetNumSteps(mem, &steps) == CV_SUCCESS) result.steps = steps;
+        return failed(status, text.str());
+      }
+      y.head(m) = x;
+      if (k > 0) {
+        double t_sens = 0.0;
+        if ((flag = CVodeGetSens(mem, &t_sens, in.s.get())) != CV_SUCCESS)
+          return setup_failed("CVodeGetSens", flag);
+        for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(in.s.get()[i]);
+      }
+      if (!y.allFinite()) {
+        std::ostringstream text;
+        text << "state became non-finite at t = " << t_reached;
+        return failed(IntegrationStatus::kNonFinite, text.str());
+      }
+    }
+    if (observer != nullptr && !report(next, tout)) return failed(result.status, result.message);
+    ++next;
+  }
+
+  long value = 0;
+  const auto get = [&](int (*getter)(void*, long*), const char* what) {
+    const int f = getter(mem, &value);
+    if (f != CV_SUCCESS) {
+      setup_failed(what, f);
+      return 0L;
+    }
+    return value;
+  };
+  result.steps = get(&CVodeGetNumSteps, "CVodeGetNumSteps");
+  result.jacobian_evaluations = get(&CVodeGetNumJacEvals, "CVodeGetNumJacEvals");
+  result.error_test_failures = get(&CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails");
+  result.nonlinear_solver_failures =
+      get(&CVodeGetNumNonlinSolvConvFails, "CVodeGetNumNonlinSolvConvFails");
+  if (k > 0) {
+    result.error_test_failures += get(&CVodeGetSensNumErrTestFails, "CVodeGetSensNumErrTestFails");
+    result.nonlinear_solver_failures +=
+        get(&CVodeGetSensNumNonlinSolvConvFails, "CVodeGetSensNumNonlinSolvConvFails");
+  }
+  result.rhs_evaluations = rhs_calls_;
+  result.t_reached = t_reached;
+  ode_ = nullptr;
+  return result;
+}
+
+}  // namespace geo
