@@ -111,16 +111,18 @@ struct Cvode::Callbacks {
                              N_Vector* sdot, void* user_data, N_Vector /*tmp1*/,
                              N_Vector /*tmp2*/) {
     Cvode& self = *static_cast<Cvode*>(user_data);
-    const Eigen::Index m = N_VGetLength(x);
-    self.y_full_.head(m) = view(x);
-    for (int i = 0; i < k; ++i) self.y_full_.segment((i + 1) * m, m) = view(s[i]);
-    if (!self.y_full_.allFinite()) return reject_non_finite(self, t);
+    const Eigen::Index m = N_VGetLength(x), n = (k + 1) * m;
+    auto y = self.y_full_.head(n);
+    auto ydot = self.ydot_full_.head(n);
+    y.head(m) = view(x);
+    for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(s[i]);
+    if (!y.allFinite()) return reject_non_finite(self, t);
     ++self.rhs_calls_;
-    const int code = self.ode_->rhs(t, self.y_full_, self.ydot_full_);
+    const int code = self.ode_->rhs(t, y, ydot);
     if (code != 0) return code;
     for (int i = 0; i < k; ++i) {
       auto si = view(sdot[i]);
-      si = self.ydot_full_.segment((i + 1) * m, m);
+      si = ydot.segment((i + 1) * m, m);
       if (!si.allFinite()) return reject_non_finite(self, t);
     }
     return 0;
@@ -269,7 +271,7 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   rhs_calls_ = 0;
   non_finite_ = false;
   last_error_.clear();
-  if (y_full_.size() != n) {
+  if (y_full_.size() < n) {  // grows only: alternating system sizes do not reallocate
     y_full_.resize(n);
     ydot_full_.resize(n);
   }
@@ -311,8 +313,9 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
     return setup_failed("CVodeSetJacFn", flag);
 
   // y = (x, s_1..s_k) at the current output; ẏ from the system's rhs for the observer.
+  auto ydot = ydot_full_.head(n);
   const auto report = [&](size_t index, double t) {
-    const int code = ode.rhs(t, y, ydot_full_);
+    const int code = ode.rhs(t, y, ydot);
     ++rhs_calls_;
     if (code != 0) {
       std::ostringstream text;
@@ -321,14 +324,14 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
       result.message = text.str();
       return false;
     }
-    if (!ydot_full_.allFinite()) {
+    if (!ydot.allFinite()) {
       std::ostringstream text;
       text << "right-hand side became non-finite at output t = " << t;
       result.status = IntegrationStatus::kNonFinite;
       result.message = text.str();
       return false;
     }
-    observer->at(static_cast<int>(index), t, y, ydot_full_);
+    observer->at(static_cast<int>(index), t, y, ydot);
     return true;
   };
 

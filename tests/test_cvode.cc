@@ -132,7 +132,9 @@ TEST(Cvode, OscillatorErrorFollowsTolerance) {
       const IntegrationResult r = cvode.integrate(ode, ends, y, nullptr);
       ASSERT_TRUE(r.ok()) << r.message;
       const double error = (y - ode.exact(1.0)).cwiseAbs().maxCoeff();
-      record(std::string(method_name(method)) + "_error_rtol_" + std::to_string(rtol), error);
+      record(std::string(method_name(method)) + "_error_rtol_1e" +
+                 std::to_string(static_cast<int>(std::lround(std::log10(rtol)))),
+             error);
       EXPECT_LE(error, 30.0 * rtol) << "rtol " << rtol;
       EXPECT_LT(error, previous) << "rtol " << rtol;
       previous = error;
