@@ -255,8 +255,6 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   } else if (y.size() != n || m * (k + 1) != n || m < 1) {
     msg << "cvode: state of size " << y.size() << " for a system of dimension " << n << " with "
         << k << " sensitivities";
-  } else if (!y.allFinite()) {
-    msg << "cvode: initial state is not finite";
   }
   for (size_t i = 1; i < t_out.size() && msg.tellp() == 0; ++i) {
     if (!(t_out[i] >= t_out[i - 1])) msg << "cvode: output times must not decrease";
@@ -264,6 +262,11 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   if (msg.tellp() != 0) {
     result.status = IntegrationStatus::kStepFailed;
     result.message = msg.str();
+    return result;
+  }
+  if (!y.allFinite()) {
+    result.status = IntegrationStatus::kNonFinite;
+    result.message = "cvode: the initial state is not finite";
     return result;
   }
 

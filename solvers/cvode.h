@@ -36,8 +36,11 @@ struct CvodeOptions {
 ///
 /// The CVODE memory is kept between calls with the same base dimension and sensitivity count
 /// (re-initialised, not re-created); a system without sensitivities of the same base dimension
-/// reuses it with the sensitivities switched off. Failures become a status whose message names
-/// CVODE's return flag and the time reached; CVODE itself prints nothing.
+/// reuses it with the sensitivities switched off, so the shots and the sampling pass of a
+/// shooting solve share one instance. Measured: after the first call, integrate() does not
+/// allocate (another sensitivity count of the same size re-creates the instance). Failures become a
+/// status whose message names CVODE's return flag and the time reached; CVODE itself prints
+/// nothing.
 class Cvode final : public Integrator {
  public:
   explicit Cvode(const CvodeOptions& options);

@@ -351,6 +351,27 @@ void check_paper_shooting(Method method) {
 }
 
 TEST(CvodeShooting, PaperCaseMatchesClosedFormAdams) { check_paper_shooting(Method::kAdams); }
+
+TEST(CvodeShooting, RepeatedSolvesAreIdentical) {
+  // The solver's one CVODE instance serves the variational shots, then the plain sampling pass
+  // (sensitivities toggled off), then the next solve's shots (toggled on again): nothing of one
+  // solve may leak into the next.
+  const PaperCase c;
+  const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
+  ShootingOptions o;
+  o.tol = 1e-12;
+  Shooting shooting(o, std::make_unique<Cvode>(options(Method::kAdams, 1e-10, 1e-12)));
+  const BvpProblem problem{&c.metric, q_start, q_goal, {0.0, 0.25, 0.5, 1.0}};
+  const BvpResult first = shooting.solve(problem);
+  const BvpResult second = shooting.solve(problem);
+  ASSERT_EQ(first.status, SolveStatus::kConverged) << first.message;
+  EXPECT_EQ(second.status, first.status);
+  EXPECT_EQ(second.iterations, first.iterations);
+  EXPECT_EQ(second.rhs_evaluations, first.rhs_evaluations);
+  EXPECT_EQ(second.initial_velocity, first.initial_velocity);
+  EXPECT_EQ(second.trajectory.q, first.trajectory.q);
+  EXPECT_EQ(second.trajectory.qdd, first.trajectory.qdd);
+}
 TEST(CvodeShooting, PaperCaseMatchesClosedFormBdf) { check_paper_shooting(Method::kBdf); }
 
 // ---------------------------------------------------------------------------------------------
@@ -488,6 +509,9 @@ TEST(CvodeFailure, InvalidArgumentsAreStatuses) {
   wrong.setZero();
   const double ends[2] = {0.0, 1.0};
   EXPECT_EQ(cvode.integrate(ode, ends, wrong, nullptr).status, IntegrationStatus::kStepFailed);
+  Eigen::VectorXd nan = ode.exact(0.0);
+  nan[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(cvode.integrate(ode, ends, nan, nullptr).status, IntegrationStatus::kNonFinite);
 }
 
 }  // namespace
