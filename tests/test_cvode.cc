@@ -273,7 +273,11 @@ TEST(CvodeSensitivities, AgreeWithRk4OnTheVariationalSystem) {
       IntegrationResult r;
       const Eigen::VectorXd y = variational_end(cvode, s, &r);
       const double error = (y - reference).cwiseAbs().maxCoeff() / max_abs(reference);
-      record(std::string(method_name(method)) + (s == S::kState ? "_state" : "_velocity"), error);
+      const std::string key =
+          std::string(method_name(method)) + (s == S::kState ? "_state" : "_velocity");
+      record(key, error);
+      record(key + "_steps", static_cast<double>(r.steps));
+      record(key + "_rhs_evaluations", static_cast<double>(r.rhs_evaluations));
       EXPECT_LE(error, 1e-8);
       EXPECT_GT(r.steps, 0);
       EXPECT_GT(r.jacobian_evaluations, 0);
