@@ -244,6 +244,30 @@ bool Cvode::prepare(int m, int k, std::string& message) {
   return true;
 }
 
+bool Cvode::collect_counters(int k, IntegrationResult& result, std::string& message) {
+  void* mem = instance_->mem.get();
+  bool ok = true;
+  const auto get = [&](int (*getter)(void*, long*), const char* what) {
+    long value = 0;
+    const int flag = getter(mem, &value);
+    if (flag == CV_SUCCESS) return value;
+    if (ok) message = std::string(what) + " returned " + flag_name(flag);
+    ok = false;
+    return 0L;
+  };
+  result.steps = get(&CVodeGetNumSteps, "CVodeGetNumSteps");
+  result.jacobian_evaluations = get(&CVodeGetNumJacEvals, "CVodeGetNumJacEvals");
+  result.error_test_failures = get(&CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails");
+  result.nonlinear_solver_failures =
+      get(&CVodeGetNumNonlinSolvConvFails, "CVodeGetNumNonlinSolvConvFails");
+  if (k > 0) {
+    result.error_test_failures += get(&CVodeGetSensNumErrTestFails, "CVodeGetSensNumErrTestFails");
+    result.nonlinear_solver_failures +=
+        get(&CVodeGetSensNumNonlinSolvConvFails, "CVodeGetSensNumNonlinSolvConvFails");
+  }
+  return ok;
+}
+
 IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                                    OdeObserver* observer) {
   IntegrationResult result;
@@ -371,8 +395,8 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
         if (k > 0 && CVodeGetSensDky(mem, t_reached, 0, in.s.get()) == CV_SUCCESS) {
           for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(in.s.get()[i]);
         }
-        long steps = 0;
-        if (CVodeGetNumSteps(mem, &steps) == CV_SUCCESS) result.steps = steps;
+        std::string ignored;  // the failure itself is the message
+        collect_counters(k, result, ignored);
         return failed(status, text.str());
       }
       y.head(m) = x;
@@ -392,24 +416,9 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
     ++next;
   }
 
-  long value = 0;
-  const auto get = [&](int (*getter)(void*, long*), const char* what) {
-    const int f = getter(mem, &value);
-    if (f != CV_SUCCESS) {
-      setup_failed(what, f);
-      return 0L;
-    }
-    return value;
-  };
-  result.steps = get(&CVodeGetNumSteps, "CVodeGetNumSteps");
-  result.jacobian_evaluations = get(&CVodeGetNumJacEvals, "CVodeGetNumJacEvals");
-  result.error_test_failures = get(&CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails");
-  result.nonlinear_solver_failures =
-      get(&CVodeGetNumNonlinSolvConvFails, "CVodeGetNumNonlinSolvConvFails");
-  if (k > 0) {
-    result.error_test_failures += get(&CVodeGetSensNumErrTestFails, "CVodeGetSensNumErrTestFails");
-    result.nonlinear_solver_failures +=
-        get(&CVodeGetSensNumNonlinSolvConvFails, "CVodeGetSensNumNonlinSolvConvFails");
+  std::string unavailable;
+  if (!collect_counters(k, result, unavailable)) {
+    return failed(IntegrationStatus::kStepFailed, "CVODE statistics unavailable: " + unavailable);
   }
   result.rhs_evaluations = rhs_calls_;
   result.t_reached = t_reached;

@@ -62,6 +62,9 @@ class Cvode final : public Integrator {
 
   /// Makes `instance_` fit (base dimension m, k sensitivities); false with `message` on failure.
   bool prepare(int m, int k, std::string& message);
+  /// CVODE's counters since the last (re-)initialisation into `result`; false with `message`
+  /// naming the getter that failed.
+  bool collect_counters(int k, IntegrationResult& result, std::string& message);
 
   CvodeOptions options_;
   std::unique_ptr<Instance> instance_;
