@@ -205,6 +205,9 @@ bool Cvode::prepare(int m, int k, std::string& message) {
   in->ctx.reset(ctx);
   in->x.reset(N_VNew_Serial(m, ctx));
   if (!in->x) return fail("N_VNew_Serial");
+  // Fused vector operations: CVODES combines many short vectors (Nordsieck history, the k
+  // sensitivities) per step, and without these each combination is a loop of single calls.
+  if (N_VEnableFusedOps_Serial(in->x.get(), SUNTRUE) != 0) return fail("N_VEnableFusedOps_Serial");
   N_VConst(0.0, in->x.get());
   in->A.reset(SUNDenseMatrix(m, m, ctx));
   if (!in->A) return fail("SUNDenseMatrix");
