@@ -19,8 +19,10 @@ const BvpRegistry& bvp_registry() {
       "BVP strategy",
       {
           {"shooting",
-           "Newton on q̇(0) with the variational-equation Jacobian and a line search; params tol, "
-           "max_iterations, jacobian, min_step, speed_tol, initial_velocity",
+           "Newton on q̇(0) (or, with segments > 1, on the node states of multiple shooting) with "
+           "the variational-equation Jacobian and a line search; params tol, max_iterations, "
+           "segments (default 1; the integrator's steps are per segment), jacobian, min_step, "
+           "speed_tol, initial_velocity",
            &Shooting::from_params},
       });
   return registry;

@@ -12,150 +12,295 @@ namespace geo {
 
 namespace {
 
-/// Integrates geodesics from q_start with a given initial velocity and measures the miss.
-class Shooter {
+/// Stack-sized types for the 2n × 2n transition matrices of the elimination in newton_step.
+using Mat2 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, 2 * kMaxDof>;
+using Mat2x1 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, kMaxDof>;
+using Vec2 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxDof, 1>;
+
+/// Reports the samples of one segment: output k of the segment's integration is sample
+/// index[k], or no sample (the segment's own start or end) when index[k] < 0.
+class Sampler final : public OdeObserver {
  public:
-  Shooter(const BvpProblem& problem, Integrator& integrator)
-      : problem_(problem),
-        integrator_(integrator),
-        n_(problem.metric->dimension()),
-        sensitive_(*problem.metric, GeodesicOde::Sensitivity::kVelocity),
-        plain_(*problem.metric, GeodesicOde::Sensitivity::kNone),
-        y_sensitive_(sensitive_.dimension()),
-        y_plain_(plain_.dimension()),
-        G_start_(n_, n_) {
-    problem.metric->tensor(problem.q_start, G_start_);
+  Sampler(const Metric& metric, int n, Trajectory& traj) : metric_(metric), n_(n), traj_(traj) {}
+  void at(int k, double t, VecIn y, VecIn ydot) override {
+    const int i = index[static_cast<size_t>(k)];
+    if (i < 0) return;
+    traj_.t[static_cast<size_t>(i)] = t;
+    traj_.q.row(i) = y.head(n_);
+    traj_.qd.row(i) = y.segment(n_, n_);
+    traj_.qdd.row(i) = ydot.segment(n_, n_);
+    // d/dt a(q, v) = ∂a/∂q v + ∂a/∂v a: the tangent map along the flow itself.
+    Vec a(n_), jerk(n_);
+    const Vec v = y.segment(n_, n_), acc = ydot.segment(n_, n_);
+    ok_ = metric_.acceleration_tangent(y.head(n_), v, v, acc, a, jerk) && ok_;
+    traj_.qddd.row(i) = jerk;
   }
-
-  /// R = q(1; v0) − q_goal and, when `jacobian` is given, ∂R/∂v0 = Sq(1).
-  /// False when the integration failed; `failure` and `message` then say how.
-  bool shoot(VecIn v0, Vec& residual, Mat* jacobian) {
-    GeodesicOde& ode = jacobian != nullptr ? sensitive_ : plain_;
-    Eigen::VectorXd& y = jacobian != nullptr ? y_sensitive_ : y_plain_;
-    ode.clear_singularity();
-    ode.initial_state(problem_.q_start, v0, y);
-    const double ends[2] = {0.0, 1.0};
-    const IntegrationResult r = integrator_.integrate(ode, ends, y, nullptr);
-    count(r);
-    if (!r.ok()) {
-      if (ode.hit_singularity()) {
-        std::ostringstream msg;
-        msg << "metric singular at t = " << ode.singular_t() << ", q = ("
-            << ode.singular_q().transpose() << ")";
-        message = msg.str();
-        failure = SolveStatus::kSingularMetric;
-        return false;
-      }
-      message = r.message;
-      failure = SolveStatus::kIntegrationFailed;
-      return false;
-    }
-    residual = y.head(n_) - problem_.q_goal;
-    if (jacobian != nullptr) {
-      *jacobian = ode.sensitivity_q(y);
-    }
-    speed_drift = relative_speed_drift(v0, y.head(n_), y.segment(n_, n_));
-    return true;
-  }
-
-  /// |s(1) − s(0)| / s(0) for the speed s = q̇ᵀ G q̇, constant along an exact geodesic: an
-  /// a-posteriori check that the integrator resolved the shot.
-  double relative_speed_drift(VecIn v0, VecIn q1, VecIn v1) const {
-    const double s0 = v0.dot(G_start_ * v0);
-    Mat G(n_, n_);
-    problem_.metric->tensor(q1, G);
-    const double s1 = v1.dot(G * v1);
-    return s0 > 0.0 ? std::abs(s1 - s0) / s0 : std::abs(s1);
-  }
-
-  /// Central-difference ∂R/∂v0 with steps ε^(1/3)·max(1, |v0_j|), which balance the O(h²)
-  /// truncation error against round-off.
-  bool shoot_finite_difference(VecIn v0, Vec& residual, Mat& jacobian) {
-    if (!shoot(v0, residual, nullptr)) return false;
-    const double drift = speed_drift;  // of the shot itself, not of the perturbed ones
-    jacobian.resize(n_, n_);
-    Vec v = v0, r_plus(n_), r_minus(n_);
-    for (int j = 0; j < n_; ++j) {
-      const double h =
-          std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(v0[j]));
-      v[j] = v0[j] + h;
-      if (!shoot(v, r_plus, nullptr)) return false;
-      v[j] = v0[j] - h;
-      if (!shoot(v, r_minus, nullptr)) return false;
-      v[j] = v0[j];
-      jacobian.col(j) = (r_plus - r_minus) / (2.0 * h);
-    }
-    speed_drift = drift;
-    return true;
-  }
-
-  /// Samples the geodesic from (q_start, v0) at problem.t_samples, with the exact jerk.
-  /// On failure `out` is left empty and `message` says why.
-  bool sample(VecIn v0, Trajectory& out) {
-    class Sampler final : public OdeObserver {
-     public:
-      Sampler(const Metric& metric, int n, Trajectory& traj)
-          : metric_(metric), n_(n), traj_(traj) {}
-      void at(int i, double t, VecIn y, VecIn ydot) override {
-        traj_.t[i] = t;
-        traj_.q.row(i) = y.head(n_);
-        traj_.qd.row(i) = y.segment(n_, n_);
-        traj_.qdd.row(i) = ydot.segment(n_, n_);
-        // d/dt a(q, v) = ∂a/∂q v + ∂a/∂v a: the tangent map along the flow itself.
-        Vec a(n_), jerk(n_);
-        const Vec v = y.segment(n_, n_), acc = ydot.segment(n_, n_);
-        ok_ = metric_.acceleration_tangent(y.head(n_), v, v, acc, a, jerk) && ok_;
-        traj_.qddd.row(i) = jerk;
-      }
-      bool ok() const { return ok_; }
-
-     private:
-      const Metric& metric_;
-      int n_;
-      Trajectory& traj_;
-      bool ok_ = true;
-    };
-    const size_t m = problem_.t_samples.size();
-    out.t.assign(m, 0.0);
-    for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
-    Sampler sampler(*problem_.metric, n_, out);
-    plain_.clear_singularity();
-    plain_.initial_state(problem_.q_start, v0, y_plain_);
-    const IntegrationResult r =
-        integrator_.integrate(plain_, problem_.t_samples, y_plain_, &sampler);
-    if (!r.ok() || !sampler.ok()) {
-      out = Trajectory{};
-      message += "; the trajectory could not be sampled (" +
-                 (r.ok() ? std::string("singular metric") : r.message) + ")";
-      return false;
-    }
-    return true;
-  }
-
-  /// Adds one integration's counters to the solve's.
-  void count(const IntegrationResult& r) {
-    rhs_evaluations += r.rhs_evaluations;
-    integrator_steps += r.steps;
-    jacobian_evaluations += r.jacobian_evaluations;
-    error_test_failures += r.error_test_failures;
-    nonlinear_solver_failures += r.nonlinear_solver_failures;
-    ++integrations;
-  }
-
-  long rhs_evaluations = 0, integrator_steps = 0, jacobian_evaluations = 0, error_test_failures = 0,
-       nonlinear_solver_failures = 0, integrations = 0;
-  double speed_drift = 0.0;  ///< of the last successful shot
-  SolveStatus failure = SolveStatus::kNotRun;
-  std::string message;
+  bool ok() const { return ok_; }
+  std::vector<int> index;
 
  private:
-  const BvpProblem& problem_;
-  Integrator& integrator_;
+  const Metric& metric_;
   int n_;
-  GeodesicOde sensitive_, plain_;
-  Eigen::VectorXd y_sensitive_, y_plain_;
-  Mat G_start_;  // G(q_start), the same for every shot
+  Trajectory& traj_;
+  bool ok_ = true;
 };
+
+/// |s − s0| / s0 for speeds s = q̇ᵀ G q̇ (|s| when s0 = 0).
+double relative_change(double s, double s0) {
+  return s0 > 0.0 ? std::abs(s - s0) / s0 : std::abs(s);
+}
+
+}  // namespace
+
+ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator, int segments,
+                               ShootingOptions::Jacobian jacobian)
+    : problem_(problem),
+      integrator_(integrator),
+      n_(problem.metric->dimension()),
+      S_(segments),
+      exact_(jacobian == ShootingOptions::Jacobian::kVariational),
+      sensitive_v_(*problem.metric, GeodesicOde::Sensitivity::kVelocity),
+      sensitive_x_(*problem.metric, GeodesicOde::Sensitivity::kState),
+      plain_(*problem.metric, GeodesicOde::Sensitivity::kNone),
+      y_v_(sensitive_v_.dimension()),
+      y_x_(segments > 1 ? sensitive_x_.dimension() : 0),
+      y_plain_(plain_.dimension()),
+      phi_(Eigen::MatrixXd::Zero(2 * n_, 2 * n_ * segments)),
+      ends_(2 * n_, segments),
+      x_(2 * n_),
+      x_plus_(2 * n_),
+      x_minus_(2 * n_),
+      r_plus_(2 * n_),
+      r_minus_(2 * n_),
+      G_start_(n_, n_) {
+  problem.metric->tensor(problem.q_start, G_start_);
+}
+
+void ShootingSystem::initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) const {
+  const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
+  z.head(n_) = v0 ? *v0 : dq;
+  for (int j = 1; j < S_; ++j) {
+    z.segment(n_ + 2 * n_ * (j - 1), n_) = problem_.q_start + node_time(j) * dq;
+    z.segment(2 * n_ * j, n_) = dq;
+  }
+}
+
+void ShootingSystem::start_state(int j, VecIn z, VecOut x) const {
+  if (j == 0) {
+    x.head(n_) = problem_.q_start;
+    x.tail(n_) = z.head(n_);
+  } else {
+    x = z.segment(n_ + 2 * n_ * (j - 1), 2 * n_);
+  }
+}
+
+void ShootingSystem::segment_residual(int j, VecIn z, VecIn end, VecOut r) const {
+  if (j + 1 < S_) {
+    r = end - z.segment(n_ + 2 * n_ * j, 2 * n_);
+  } else {
+    r = end.head(n_) - problem_.q_goal;
+  }
+}
+
+bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
+  // Single shooting needs ∂/∂v(0) only. With segments, every shot (the first too) integrates
+  // all 2n state sensitivities, so that the integrator's workspace keeps one size and the
+  // Newton iterations do not reallocate it.
+  GeodesicOde& ode = !with_jacobian ? plain_ : (S_ == 1 ? sensitive_v_ : sensitive_x_);
+  Eigen::VectorXd& y = !with_jacobian ? y_plain_ : (S_ == 1 ? y_v_ : y_x_);
+  ode.clear_singularity();
+  ode.initial_state(x.head(n_), x.tail(n_), y);
+  const double ends[2] = {node_time(j), node_time(j + 1)};
+  const IntegrationResult r = integrator_.integrate(ode, ends, y, nullptr);
+  count(r);
+  if (!r.ok()) {
+    if (ode.hit_singularity()) {
+      std::ostringstream msg;
+      msg << "metric singular at t = " << ode.singular_t() << ", q = ("
+          << ode.singular_q().transpose() << ")";
+      message = msg.str();
+      failure = SolveStatus::kSingularMetric;
+      return false;
+    }
+    message = r.message;
+    failure = SolveStatus::kIntegrationFailed;
+    return false;
+  }
+  end = y.head(2 * n_);
+  if (with_jacobian) {
+    // Block j holds Φ_j = ∂φ_j/∂x_j (for S = 1 only its v columns, Φ_0 (0; I), are computed).
+    const int cols = S_ == 1 ? n_ : 2 * n_;
+    const int first = 2 * n_ * j + (S_ == 1 ? n_ : 0);
+    phi_.block(0, first, n_, cols) = ode.sensitivity_q(y);
+    phi_.block(n_, first, n_, cols) = ode.sensitivity_v(y);
+  }
+  return true;
+}
+
+bool ShootingSystem::shoot_finite_difference(int j, VecIn z, VecIn x) {
+  // Central differences of the segment's residual with steps ε^(1/3)·max(1, |x_k|), which
+  // balance the O(h²) truncation error against round-off; q_0 = q_start is not an unknown.
+  const int rows = j + 1 < S_ ? 2 * n_ : n_;
+  for (int k = j == 0 ? n_ : 0; k < 2 * n_; ++k) {
+    const double h =
+        std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(x[k]));
+    x_plus_ = x;
+    x_plus_[k] = x[k] + h;
+    if (!shoot(j, x_plus_, false, x_minus_)) return false;
+    segment_residual(j, z, x_minus_, r_plus_.head(rows));
+    x_plus_[k] = x[k] - h;
+    if (!shoot(j, x_plus_, false, x_minus_)) return false;
+    segment_residual(j, z, x_minus_, r_minus_.head(rows));
+    phi_.block(0, 2 * n_ * j + k, rows, 1) = (r_plus_.head(rows) - r_minus_.head(rows)) / (2.0 * h);
+  }
+  return true;
+}
+
+bool ShootingSystem::evaluate(VecIn z, VecOut R, bool with_jacobian) {
+  for (int j = 0; j < S_; ++j) {
+    start_state(j, z, x_);
+    const bool variational = with_jacobian && exact_;
+    if (!shoot(j, x_, variational, ends_.col(j))) return false;
+    const int rows = j + 1 < S_ ? 2 * n_ : n_;
+    segment_residual(j, z, ends_.col(j), R.segment(2 * n_ * j, rows));
+    if (with_jacobian && !exact_ && !shoot_finite_difference(j, z, x_)) return false;
+  }
+  return true;
+}
+
+void ShootingSystem::assemble_jacobian(MatOut J) const {
+  J.setZero();
+  for (int j = 0; j < S_; ++j) {
+    const int rows = j + 1 < S_ ? 2 * n_ : n_;
+    if (j == 0) {
+      J.block(0, 0, rows, n_) = phi_.block(0, n_, rows, n_);
+    } else {
+      J.block(2 * n_ * j, n_ + 2 * n_ * (j - 1), rows, 2 * n_) =
+          phi_.block(0, 2 * n_ * j, rows, 2 * n_);
+    }
+    if (j + 1 < S_)
+      J.block(2 * n_ * j, n_ + 2 * n_ * j, 2 * n_, 2 * n_).diagonal().setConstant(-1.0);
+  }
+}
+
+double ShootingSystem::newton_step(VecIn R, VecOut dz, double min_rcond) {
+  if (S_ == 1) {  // single shooting: M = ∂q(1)/∂q̇(0)
+    const Mat M = phi_.block(0, n_, n_, n_);
+    Eigen::PartialPivLU<Mat> lu(M);
+    const double rcond = lu.rcond();
+    if (rcond > min_rcond) dz = -lu.solve(R);
+    return rcond;
+  }
+  // Forward elimination: δx_j = A_j δv_0 + a_j with A_1 = Φ_0 (0; I), a_1 = c_0,
+  // A_{j+1} = Φ_j A_j, a_{j+1} = Φ_j a_j + c_j.
+  Mat2x1 A = phi_.block(0, n_, 2 * n_, n_), A_next(2 * n_, n_);
+  Vec2 a = R.head(2 * n_), a_next(2 * n_);
+  Mat2 phi(2 * n_, 2 * n_);
+  for (int j = 1; j + 1 < S_; ++j) {
+    phi = phi_.block(0, 2 * n_ * j, 2 * n_, 2 * n_);
+    A_next.noalias() = phi * A;
+    a_next.noalias() = phi * a;
+    a_next += R.segment(2 * n_ * j, 2 * n_);
+    A.swap(A_next);
+    a.swap(a_next);
+  }
+  phi = phi_.block(0, 2 * n_ * (S_ - 1), 2 * n_, 2 * n_);
+  const Mat M = phi.topRows(n_) * A;
+  Vec rhs = R.tail(n_);
+  rhs.noalias() += phi.topRows(n_) * a;
+  Eigen::PartialPivLU<Mat> lu(M);
+  const double rcond = lu.rcond();
+  if (!(rcond > min_rcond)) return rcond;
+  dz.head(n_) = -lu.solve(rhs);
+  // Back-substitution: δx_{j+1} = Φ_j δx_j + c_j.
+  A = phi_.block(0, n_, 2 * n_, n_);
+  const Vec dv = dz.head(n_);
+  a.noalias() = A * dv;
+  a += R.head(2 * n_);
+  dz.segment(n_, 2 * n_) = a;
+  for (int j = 1; j + 1 < S_; ++j) {
+    phi = phi_.block(0, 2 * n_ * j, 2 * n_, 2 * n_);
+    a_next.noalias() = phi * a;
+    a_next += R.segment(2 * n_ * j, 2 * n_);
+    a.swap(a_next);
+    dz.segment(n_ + 2 * n_ * j, 2 * n_) = a;
+  }
+  return rcond;
+}
+
+double ShootingSystem::speed_drift(VecIn z) const {
+  const auto speed = [&](VecIn q, VecIn v) {
+    Mat G(n_, n_);
+    problem_.metric->tensor(q, G);
+    return v.dot(G * v);
+  };
+  const double s0 = z.head(n_).dot(G_start_ * z.head(n_));
+  double drift = 0.0;
+  for (int j = 0; j < S_; ++j) {
+    if (j > 0) {
+      const auto x = z.segment(n_ + 2 * n_ * (j - 1), 2 * n_);
+      drift = std::max(drift, relative_change(speed(x.head(n_), x.tail(n_)), s0));
+    }
+    drift =
+        std::max(drift, relative_change(speed(ends_.col(j).head(n_), ends_.col(j).tail(n_)), s0));
+  }
+  return drift;
+}
+
+bool ShootingSystem::sample(VecIn z, Trajectory& out) {
+  const std::vector<double>& ts = problem_.t_samples;
+  const size_t m = ts.size();
+  out.t.assign(m, 0.0);
+  for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
+  Sampler sampler(*problem_.metric, n_, out);
+  std::vector<double> times;
+  times.reserve(m + 2);
+  sampler.index.reserve(m + 2);
+  size_t i = 0;
+  IntegrationResult r;
+  for (int j = 0; j < S_ && r.ok(); ++j) {
+    // The segment's samples, t_j <= t < t_{j+1} (t <= 1 in the last), between its own ends.
+    const double t0 = node_time(j), t1 = node_time(j + 1);
+    const bool last = j + 1 == S_;
+    times.clear();
+    sampler.index.clear();
+    if (i >= m || ts[i] != t0) {
+      times.push_back(t0);
+      sampler.index.push_back(-1);
+    }
+    for (; i < m && (ts[i] < t1 || (last && ts[i] <= t1)); ++i) {
+      times.push_back(ts[i]);
+      sampler.index.push_back(static_cast<int>(i));
+    }
+    if (sampler.index.back() < 0) continue;  // no sample in this segment
+    if (times.back() != t1) {
+      times.push_back(t1);
+      sampler.index.push_back(-1);
+    }
+    start_state(j, z, x_);
+    plain_.clear_singularity();
+    plain_.initial_state(x_.head(n_), x_.tail(n_), y_plain_);
+    r = integrator_.integrate(plain_, times, y_plain_, &sampler);
+  }
+  if (!r.ok() || !sampler.ok()) {
+    out = Trajectory{};
+    message += "; the trajectory could not be sampled (" +
+               (r.ok() ? std::string("singular metric") : r.message) + ")";
+    return false;
+  }
+  return true;
+}
+
+void ShootingSystem::count(const IntegrationResult& r) {
+  rhs_evaluations += r.rhs_evaluations;
+  integrator_steps += r.steps;
+  jacobian_evaluations += r.jacobian_evaluations;
+  error_test_failures += r.error_test_failures;
+  nonlinear_solver_failures += r.nonlinear_solver_failures;
+  ++integrations;
+}
+
+namespace {
 
 std::string brief(const char* what, int iterations, double error) {
   std::ostringstream msg;
@@ -172,6 +317,8 @@ bool ShootingOptions::IsValid(int dof, std::string* error) const {
     msg << "tol: expected a positive number, got " << tol;
   } else if (max_iterations < 0) {
     msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
+  } else if (segments < 1 || segments > kMaxSegments) {
+    msg << "segments: expected an integer in [1, " << kMaxSegments << "], got " << segments;
   } else if (!(speed_tol > 0.0)) {
     msg << "speed_tol: expected a positive number, got " << speed_tol;
   } else if (!(min_step > 0.0 && min_step < 1.0)) {
@@ -224,6 +371,7 @@ std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
   ShootingOptions o;
   o.tol = params.positive("tol", o.tol);
   o.max_iterations = params.integer("max_iterations", o.max_iterations, 0, 100000);
+  o.segments = params.integer("segments", o.segments, 1, ShootingOptions::kMaxSegments);
   o.jacobian = params.choice("jacobian", {"variational", "finite_difference"}, "variational") ==
                        "variational"
                    ? ShootingOptions::Jacobian::kVariational
@@ -249,98 +397,108 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     return result;
   }
   const int n = problem.metric->dimension();
-  Shooter shooter(problem, *integrator_);
-  Vec v = options_.initial_velocity ? Vec(*options_.initial_velocity)
-                                    : Vec(problem.q_goal - problem.q_start);
+  ShootingSystem system(problem, *integrator_, options_.segments, options_.jacobian);
+  const int S = system.segments(), N = system.unknowns();
+  // z = (v_0, x_1, ..., x_{S−1}); R = (c_0, ..., c_{S−2}, b) (ShootingSystem).
+  Eigen::VectorXd z(N), z_trial(N), R(N), R_trial(N), delta(N);
+  system.initial_guess(options_.initial_velocity, z);
+  double defect = std::numeric_limits<double>::infinity();  // max |c_j| of the last iterate
   const auto finish = [&](SolveStatus status, std::string message) {
     result.status = status;
-    result.initial_velocity = v;
+    result.initial_velocity = z.head(n);
     result.message = std::move(message);
-    result.rhs_evaluations = shooter.rhs_evaluations;
+    result.rhs_evaluations = system.rhs_evaluations;
     result.statistics = {
-        {"integrations", static_cast<double>(shooter.integrations)},
-        {"integrator_steps", static_cast<double>(shooter.integrator_steps)},
-        {"jacobian_evaluations", static_cast<double>(shooter.jacobian_evaluations)},
-        {"error_test_failures", static_cast<double>(shooter.error_test_failures)},
-        {"nonlinear_solver_failures", static_cast<double>(shooter.nonlinear_solver_failures)},
+        {"segments", static_cast<double>(S)},
+        {"max_continuity_defect", S == 1 ? 0.0 : defect},
+        {"integrations", static_cast<double>(system.integrations)},
+        // Summed over the segments: a fixed-step integrator takes S·steps per shot.
+        {"integrator_steps", static_cast<double>(system.integrator_steps)},
+        {"jacobian_evaluations", static_cast<double>(system.jacobian_evaluations)},
+        {"error_test_failures", static_cast<double>(system.error_test_failures)},
+        {"nonlinear_solver_failures", static_cast<double>(system.nonlinear_solver_failures)},
     };
     result.solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
-  const bool exact = options_.jacobian == ShootingOptions::Jacobian::kVariational;
-  auto evaluate = [&](VecIn v0, Vec& r, Mat& jac) {
-    return exact ? shooter.shoot(v0, r, &jac) : shooter.shoot_finite_difference(v0, r, jac);
+  // "converged after 3 Newton iterations, boundary error 1e-13[, continuity defect 2e-14]"
+  const auto summary = [&](const char* what) {
+    std::string text = brief(what, result.iterations, result.boundary_error);
+    if (S > 1) {
+      std::ostringstream msg;
+      msg << ", continuity defect " << defect << " (" << S << " segments)";
+      text += msg.str();
+    }
+    return text;
+  };
+  // The residual's parts: max |b| is the boundary error, max |c_j| the continuity defect.
+  const auto measure = [&](const Eigen::VectorXd& r) {
+    result.boundary_error = r.tail(n).cwiseAbs().maxCoeff();
+    defect = S > 1 ? r.head(N - n).cwiseAbs().maxCoeff() : 0.0;
   };
 
-  Vec R(n), R_trial(n), v_trial(n), delta(n);
-  Mat J(n, n), J_trial(n, n);
-  if (!evaluate(v, R, J)) {
+  if (!system.evaluate(z, R, true)) {
     result.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached t = 1
-    finish(shooter.failure, shooter.message + " (initial guess)");
+    finish(system.failure, system.message + " (initial guess)");
     return result;
   }
   for (;;) {
-    result.boundary_error = R.cwiseAbs().maxCoeff();
+    measure(R);
     if (problem.on_iteration) problem.on_iteration(result.iterations, result.boundary_error);
-    if (result.boundary_error <= options_.tol) {
-      if (shooter.speed_drift > options_.speed_tol) {
+    if (std::max(result.boundary_error, defect) <= options_.tol) {
+      const double drift = system.speed_drift(z);
+      if (drift > options_.speed_tol) {
         std::ostringstream msg;
-        msg << brief("Newton converged", result.iterations, result.boundary_error)
-            << ", but the speed q̇ᵀGq̇ drifts by " << shooter.speed_drift
+        msg << summary("Newton converged") << ", but the speed q̇ᵀGq̇ drifts by " << drift
             << " (relative) from t = 0 to 1, above speed_tol " << options_.speed_tol
             << ": the integrator does not resolve this geodesic (more steps; or the path passes "
                "close to the metric's singular set)";
         finish(SolveStatus::kInaccurate, msg.str());
       } else {
-        finish(SolveStatus::kConverged,
-               brief("converged", result.iterations, result.boundary_error));
+        finish(SolveStatus::kConverged, summary("converged"));
       }
       break;
     }
     if (result.iterations >= options_.max_iterations) {
-      finish(SolveStatus::kMaxIterations,
-             brief("iteration cap reached", result.iterations, result.boundary_error));
+      finish(SolveStatus::kMaxIterations, summary("iteration cap reached"));
       break;
     }
-    // Below this the Newton step is mostly round-off: R(v0) has lost rank.
+    // Below this the Newton step is mostly round-off: R has lost rank.
     constexpr double kSingularJacobianRcond = 1e-14;
-    Eigen::PartialPivLU<Mat> lu(J);
-    if (!(lu.rcond() > kSingularJacobianRcond)) {
+    const double rcond = system.newton_step(R, delta, kSingularJacobianRcond);
+    if (!(rcond > kSingularJacobianRcond)) {
       std::ostringstream msg;
-      msg << "shooting Jacobian ∂q(1)/∂q̇(0) is singular (rcond " << lu.rcond() << ") after "
-          << result.iterations
+      msg << "shooting Jacobian ∂q(1)/∂q̇(0)" << (S > 1 ? " (condensed from the segments)" : "")
+          << " is singular (rcond " << rcond << ") after " << result.iterations
           << " iterations (q_goal is conjugate to q_start along this geodesic)";
       finish(SolveStatus::kSingularJacobian, msg.str());
       break;
     }
-    delta = -lu.solve(R);
     ++result.iterations;
     // Backtracking on |R|₂ with the Armijo condition for the Newton direction.
     const double norm = R.norm();
     double lambda = 1.0;
     std::string last_failure;
     for (;;) {
-      v_trial = v + lambda * delta;
-      const bool integrated = evaluate(v_trial, R_trial, J_trial);
+      z_trial = z + lambda * delta;
+      const bool integrated = system.evaluate(z_trial, R_trial, true);
       if (integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm) break;
-      if (!integrated) last_failure = shooter.message;
+      if (!integrated) last_failure = system.message;
       lambda *= 0.5;
       if (lambda < options_.min_step) break;
     }
     if (lambda < options_.min_step) {
-      std::string message = brief("line search stalled", result.iterations, result.boundary_error);
+      std::string message = summary("line search stalled");
       if (!last_failure.empty()) message += "; last trial: " + last_failure;
       finish(SolveStatus::kStalled, message);
       break;
     }
-    v.swap(v_trial);
+    z.swap(z_trial);
     R.swap(R_trial);
-    J.swap(J_trial);
   }
   if (!problem.t_samples.empty()) {
-    shooter.message = result.message;
-    if (!shooter.sample(result.initial_velocity, result.trajectory))
-      result.message = shooter.message;
+    system.message = result.message;
+    if (!system.sample(z, result.trajectory)) result.message = system.message;
   }
   return result;
 }

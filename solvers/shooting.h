@@ -7,12 +7,19 @@
 
 namespace geo {
 
-/// Options of single shooting; defaults are the recommended settings.
+/// Options of (multiple) shooting; defaults are the recommended settings.
 struct ShootingOptions {
   enum class Jacobian { kVariational, kFiniteDifference };
 
-  double tol = 1e-10;       ///< converged when max |q(1) − q_goal| <= tol
+  double tol = 1e-10;       ///< converged when every residual component (max |q(1) − q_goal|
+                            ///< and, with segments > 1, every continuity defect) is <= tol
   int max_iterations = 50;  ///< Newton iterations at most
+  /// Shooting segments S in [1, 1000]: the geodesic is shot from the nodes t_j = j/S, j < S,
+  /// whose states are unknowns too (multiple shooting). S = 1 is single shooting. The integrator
+  /// is called once per segment, over [t_j, t_{j+1}]: a fixed-step integrator's `steps` (RK4)
+  /// is per segment, so the whole geodesic takes S·steps steps.
+  int segments = 1;
+  static constexpr int kMaxSegments = 1000;
   /// kVariational: exact, from the variational equations integrated with the geodesic.
   /// kFiniteDifference: central differences of the residual (a check on the former).
   Jacobian jacobian = Jacobian::kVariational;
@@ -21,21 +28,90 @@ struct ShootingOptions {
   /// this, relative, between t = 0 and t = 1 is reported as kInaccurate: the integrator did not
   /// resolve it.
   double speed_tol = 1e-6;
-  /// q̇(0) to start from; the joint-space line q_goal − q_start when absent.
+  /// q̇(0) to start from; the joint-space line q_goal − q_start when absent. With segments > 1
+  /// it replaces v_0 only: the interior nodes start on the joint-space line, q_j = q_start +
+  /// t_j (q_goal − q_start), with its velocity v_j = q_goal − q_start.
   std::optional<Eigen::VectorXd> initial_velocity;
 
   /// True when every option is in range; otherwise false with `error` naming the option.
   bool IsValid(int dof, std::string* error) const;
 };
 
-/// Single shooting on the initial velocity: Newton's method on R(v0) = q(1; v0) − q_goal with a
-/// backtracking line search on |R|₂. With the variational Jacobian, convergence is quadratic.
-/// Deterministic: the same problem and options give the same iterates.
+/// The multiple-shooting equations of a problem with S segments, nodes t_j = j/S. Unknowns
+///   z = (v_0, x_1, ..., x_{S−1}),  x_j = (q_j, v_j),  2nS − n values (q_0 = q_start is fixed);
+/// residual, as many values:
+///   R(z) = (c_0, ..., c_{S−2}, b),  c_j = φ_j(x_j) − x_{j+1},  b = q-part of φ_{S−1}(x_{S−1}) −
+///   q_goal,
+/// where φ_j is the geodesic flow from t_j to t_{j+1} and x_0 = (q_start, v_0). The Jacobian is
+/// block bidiagonal: ∂c_j/∂x_j = Φ_j, the segment's 2n × 2n transition matrix (from the
+/// variational equations, or central differences of the residual), and ∂c_j/∂x_{j+1} = −I.
+/// Shooting::solve works on it; it is public so that tests can check its pieces.
+class ShootingSystem {
+ public:
+  /// `problem` (valid) and `integrator` must outlive this object.
+  ShootingSystem(const BvpProblem& problem, Integrator& integrator, int segments,
+                 ShootingOptions::Jacobian jacobian);
+  ShootingSystem(const ShootingSystem&) = delete;
+  ShootingSystem& operator=(const ShootingSystem&) = delete;
+
+  int segments() const { return S_; }
+  int unknowns() const { return 2 * n_ * S_ - n_; }
+  double node_time(int j) const { return static_cast<double>(j) / S_; }
+  /// The joint-space line at the nodes; `v0`, when given, replaces v_0 (ShootingOptions).
+  void initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) const;
+
+  /// R(z) and, when `with_jacobian`, the transition blocks. False when an integration failed;
+  /// `failure` and `message` then say how.
+  bool evaluate(VecIn z, VecOut R, bool with_jacobian);
+  /// The dense Jacobian (unknowns() square) from the blocks of the last evaluate with the
+  /// Jacobian; Newton steps do not form it (newton_step eliminates the −I blocks instead).
+  void assemble_jacobian(MatOut J) const;
+  /// Solves J dz = −R by eliminating x_1..x_{S−1} (δx_{j+1} = Φ_j δx_j + c_j), which leaves the
+  /// n × n system M δv_0 = −(b + P Φ_{S−1} a_{S−1}), M = P Φ_{S−1} ⋯ Φ_1 Φ_0 (0; I); det J = ±det
+  /// M. Returns rcond(M) (the step is only written when it is above the singularity threshold).
+  double newton_step(VecIn R, VecOut dz, double min_rcond);
+  /// max over the segments of |s − s_0| / s_0, s the speed q̇ᵀGq̇ at each segment's start and end
+  /// and s_0 that at t = 0, for the z and ends of the last successful evaluate.
+  double speed_drift(VecIn z) const;
+  /// Samples the geodesic at problem.t_samples, each time integrated from the node of its segment
+  /// ([t_j, t_{j+1}), t = 1 in the last), with the exact jerk. False, `out` empty and `message`
+  /// extended, on failure.
+  bool sample(VecIn z, Trajectory& out);
+
+  /// Integrator counters summed over every integration of the solve.
+  long rhs_evaluations = 0, integrator_steps = 0, jacobian_evaluations = 0, error_test_failures = 0,
+       nonlinear_solver_failures = 0, integrations = 0;
+  SolveStatus failure = SolveStatus::kNotRun;
+  std::string message;
+
+ private:
+  bool shoot(int j, VecIn x, bool with_jacobian, VecOut end);
+  bool shoot_finite_difference(int j, VecIn z, VecIn x);
+  void segment_residual(int j, VecIn z, VecIn end, VecOut r) const;
+  void start_state(int j, VecIn z, VecOut x) const;
+  void count(const IntegrationResult& r);
+
+  const BvpProblem& problem_;
+  Integrator& integrator_;
+  int n_, S_;
+  bool exact_;
+  GeodesicOde sensitive_v_, sensitive_x_, plain_;
+  Eigen::VectorXd y_v_, y_x_, y_plain_;
+  Eigen::MatrixXd phi_;   // 2n × 2nS: Φ_j at columns 2n j (only block 0's v columns are used)
+  Eigen::MatrixXd ends_;  // 2n × S: φ_j(x_j)
+  Eigen::VectorXd x_, x_plus_, x_minus_, r_plus_, r_minus_;
+  Mat G_start_;  // G(q_start), the same for every shot
+};
+
+/// Shooting on the initial velocity (segments = 1) or multiple shooting on the node states:
+/// Newton's method on R(z) = 0 (ShootingSystem) with a backtracking line search on |R|₂. With
+/// the variational Jacobian, convergence is quadratic. Deterministic: the same problem and
+/// options give the same iterates.
 class Shooting final : public BvpSolver {
  public:
   Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator);
-  /// Reads tol, max_iterations, jacobian ("variational" | "finite_difference"), min_step,
-  /// speed_tol and initial_velocity (dof values) from a run's `bvp` object.
+  /// Reads tol, max_iterations, segments, jacobian ("variational" | "finite_difference"),
+  /// min_step, speed_tol and initial_velocity (dof values) from a run's `bvp` object.
   static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
                                                 std::unique_ptr<Integrator> integrator);
 

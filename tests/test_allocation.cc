@@ -350,5 +350,33 @@ TEST(Allocation, NewtonIterationsDoNotAllocate) {
   EXPECT_EQ(counts[2], counts[0]);
 }
 
+TEST(Allocation, MultipleShootingNewtonIterationsDoNotAllocate) {
+  // The same with 4 segments: the node states, the transition blocks and the elimination's
+  // workspace are sized once per solve.
+  const PaperCase c;
+  const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+  std::vector<long> counts;
+  for (int iterations = 1; iterations <= 3; ++iterations) {
+    ShootingOptions o;
+    o.tol = 1e-300;  // never met: every solve stops at the cap
+    o.max_iterations = iterations;
+    o.segments = 4;
+    Shooting shooting(o, std::make_unique<Rk4>(100));
+    BvpResult r;
+    long count = 0;
+    {
+      Counting counting;
+      r = shooting.solve(problem);
+      count = counting.stop();
+    }
+    ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
+    ASSERT_EQ(r.iterations, iterations);
+    counts.push_back(count);
+  }
+  ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
+  EXPECT_EQ(counts[1], counts[0]);
+  EXPECT_EQ(counts[2], counts[0]);
+}
+
 }  // namespace
 }  // namespace geo
