@@ -257,6 +257,29 @@ TEST(MultipleShooting, TransitionJacobianMatchesFiniteDifferencesOfTheResidual) 
   EXPECT_LE((dz - dense).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, dense.cwiseAbs().maxCoeff()));
 }
 
+TEST(MultipleShooting, SpeedDriftSeesEverySegment) {
+  // S = 2 with x_1 placed exactly at the end of the first segment: the speed q̇ᵀGq̇ is the same
+  // at both ends of both segments (up to RK4's error), so the drift is ~0. Scaling v_1 by
+  // (1 + δ) changes the speed of the second segment only, by (1 + δ)² − 1: the check must see it.
+  const PaperCase c;
+  const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+  Rk4 rk4(200);
+  ShootingSystem system(problem, rk4, 2, ShootingOptions::Jacobian::kVariational);
+  Eigen::VectorXd z(system.unknowns()), R(system.unknowns());
+  system.initial_guess(std::nullopt, z);
+  ASSERT_TRUE(system.evaluate(z, R, false)) << system.message;
+  z.segment(3, 6) += R.head(6);  // x_1 = φ_0(x_0)
+  ASSERT_TRUE(system.evaluate(z, R, false)) << system.message;
+  EXPECT_LE(R.head(6).cwiseAbs().maxCoeff(), 1e-15);
+  const double resolved = system.speed_drift(z);
+  record("drift_resolved", resolved);
+  EXPECT_LE(resolved, 1e-9);
+  const double delta = 1e-3;
+  z.segment(6, 3) *= 1.0 + delta;
+  ASSERT_TRUE(system.evaluate(z, R, false)) << system.message;
+  EXPECT_NEAR(system.speed_drift(z), (1.0 + delta) * (1.0 + delta) - 1.0, 1e-9);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Validation
 
