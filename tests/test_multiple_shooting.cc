@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "experiments/experiment.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
 #include "test_support.h"
@@ -199,6 +202,25 @@ TEST(MultipleShooting, LongMotionDefeatsSingleShootingButNotFourSegments) {
   record("iterations", r.iterations);
   record("rhs_evaluations", static_cast<double>(r.rhs_evaluations));
   EXPECT_LE(err, 1e-8);
+}
+
+TEST(MultipleShooting, ShippedLongMotionConfigShowsTheSame) {
+  const std::filesystem::path path = std::filesystem::path(__FILE__).parent_path().parent_path() /
+                                     "experiments" / "configs" / "long_motion_3r.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in.good()) << path;
+  Experiment ex = load_experiment(nlohmann::json::parse(in));
+  ASSERT_EQ(ex.runs.size(), 2u);
+  const RunOutcome single = run_one(ex, 0), multiple = run_one(ex, 1);
+  EXPECT_EQ(single.bvp.status, SolveStatus::kIntegrationFailed) << single.bvp.message;
+  ASSERT_EQ(multiple.bvp.status, SolveStatus::kConverged) << multiple.bvp.message;
+  ASSERT_TRUE(multiple.has_measures);
+  // A straight task line at constant speed: L = |p1 − p0| and energy L².
+  const double L = (Eigen::Vector3d(-0.2, -0.85, -0.6) - Eigen::Vector3d(1.7, 0.4, -0.1)).norm();
+  EXPECT_LE(multiple.measures.straightness, 1e-9);
+  EXPECT_NEAR(multiple.measures.length, L, 1e-9);
+  EXPECT_NEAR(multiple.measures.energy, L * L, 1e-8);
+  EXPECT_LE(multiple.measures.speed_variation, 1e-8);
 }
 
 // ---------------------------------------------------------------------------------------------
