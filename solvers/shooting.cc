@@ -62,7 +62,7 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
       sensitive_v_(*problem.metric, GeodesicOde::Sensitivity::kVelocity),
       sensitive_x_(*problem.metric, GeodesicOde::Sensitivity::kState),
       plain_(*problem.metric, GeodesicOde::Sensitivity::kNone),
-      y_v_(sensitive_v_.dimension()),
+      y_v_(segments == 1 ? sensitive_v_.dimension() : 0),
       y_x_(segments > 1 ? sensitive_x_.dimension() : 0),
       y_plain_(plain_.dimension()),
       phi_(Eigen::MatrixXd::Zero(2 * n_, 2 * n_ * segments)),

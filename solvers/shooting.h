@@ -21,7 +21,9 @@ struct ShootingOptions {
   int segments = 1;
   static constexpr int kMaxSegments = 1000;
   /// kVariational: exact, from the variational equations integrated with the geodesic.
-  /// kFiniteDifference: central differences of the residual (a check on the former).
+  /// kFiniteDifference: central differences of the residual (a check on the former); with
+  /// segments > 1, of each segment's residual with respect to its own start state (2n shots
+  /// per unknown node, as single shooting takes 2n per Jacobian).
   Jacobian jacobian = Jacobian::kVariational;
   double min_step = 1e-6;  ///< the backtracking line search gives up below this step fraction
   /// A converged shot whose speed q̇ᵀGq̇ (constant along exact geodesics) drifts by more than
