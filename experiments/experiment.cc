@@ -179,6 +179,15 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   RunSpec spec;
   spec.label = run.string("label");
   spec.repeat = run.integer("repeat", 1, 1, 100000);
+  if (run.has("metric")) {
+    Params metric = run.object("metric");
+    spec.metric = metric_registry()
+                      .find(metric.string("type"), metric.field("type"))
+                      .make(metric, *ex.robot);
+    metric.finish();
+    require_regular(*spec.metric, metric, ex.q_start);
+    require_regular(*spec.metric, metric, ex.q_goal);
+  }
   const bool has_integrator = run.has("integrator");
   if (run.has("baseline")) {
     if (run.has("bvp")) throw ConfigError(path, "give either bvp or baseline, not both");
@@ -320,6 +329,25 @@ Experiment load_experiment(const json& config) {
   if (goal.has("position")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
   require_regular(*ex.metric, start, ex.q_start);
   require_regular(*ex.metric, goal, ex.q_goal);
+  if (top.has("measure_metrics")) {
+    const json& list = top.raw("measure_metrics");
+    if (!list.is_array())
+      throw ConfigError("measure_metrics",
+                        std::string("expected an array of metric objects, got ") + list.type_name());
+    json& filled_list = ex.config["measure_metrics"] = json::array();
+    std::set<std::string> types;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string path = "measure_metrics[" + std::to_string(i) + "]";
+      json& filled = filled_list.emplace_back(json::object());
+      Params m(list[i], path, &filled);
+      const std::string type = m.string("type");
+      if (!types.insert(type).second)
+        throw ConfigError(m.field("type"), "duplicate metric \"" + type + "\"");
+      ex.measure_metrics.push_back(
+          metric_registry().find(type, m.field("type")).make(m, *ex.robot));
+      m.finish();
+    }
+  }
   ex.samples = top.integer("samples", ex.samples, 2, 1000001);
 
   const json& runs = top.raw("runs");
@@ -359,15 +387,22 @@ Experiment load_experiment(const json& config) {
   return ex;
 }
 
+const Metric& run_metric(const Experiment& ex, size_t index) {
+  const RunSpec& spec = ex.runs.at(index);
+  return spec.metric ? *spec.metric : *ex.metric;
+}
+
 RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   RunOutcome out;
   RunSpec& spec = ex.runs.at(index);
+  const Metric& metric = run_metric(ex, index);
   out.label = spec.label;
+  out.metric = std::string(metric.name());
   out.baseline = spec.baseline;
   out.sweep_of = spec.sweep_of;
   out.sweep = spec.sweep;
   BvpProblem problem;
-  problem.metric = ex.metric.get();
+  problem.metric = &metric;
   problem.q_start = ex.q_start;
   problem.q_goal = ex.q_goal;
   std::tie(problem.lower, problem.upper) = ex.robot->joint_limits();
@@ -397,7 +432,14 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   const Trajectory& traj = out.bvp.trajectory;
   if (!traj.empty()) {
     out.task = task_points(ex.robot->task_map(), traj.q);
-    out.measures = compute_measures(*ex.metric, traj, out.task, ex.q_goal);
+    out.measures = compute_measures(metric, traj, out.task, ex.q_goal);
+    for (const auto& other : ex.measure_metrics) {
+      const Measures m = compute_measures(*other, traj, out.task, ex.q_goal);
+      const std::string name(other->name());
+      out.under_metrics[name + ".length"] = m.length;
+      out.under_metrics[name + ".energy"] = m.energy;
+      out.under_metrics[name + ".speed_variation"] = m.speed_variation;
+    }
     out.has_measures = true;
     out.report = ex.robot->trajectory_report(traj.q, traj.qd);
     const Trajectory& ref = ex.reference;
@@ -428,6 +470,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
       run["sweep_of"] = o.sweep_of;
       run["sweep"] = o.sweep;
     }
+    run["metric"] = o.metric;
     run["status"] = std::string(ToString(o.bvp.status));
     run["message"] = o.bvp.message;
     run["runtime_s"] = o.bvp.solve_time_s;
@@ -449,6 +492,8 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
         run["measures"]["reference_qd_error"] = finite_or_null(*o.reference_qd_error);
       }
       for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
+      for (const auto& [key, value] : o.under_metrics)
+        run["measures"][key] = finite_or_null(value);
       const Trajectory& t = o.bvp.trajectory;
       run["trajectory"] = {{"t", t.t},
                            {"q", matrix_rows(t.q)},

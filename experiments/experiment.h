@@ -20,6 +20,8 @@ namespace geo {
 struct RunSpec {
   std::string label;
   std::unique_ptr<BvpSolver> solver;  ///< a BVP strategy, or a Baseline planner
+  /// The run's own metric (`runs[i].metric`), or null for the experiment's.
+  std::unique_ptr<Metric> metric;
   std::string baseline;               ///< the baseline's kind; empty for a BVP strategy
   int repeat = 1;                     ///< times the solve is timed (runtime_s is their median)
   std::string sweep_of;               ///< the swept entry's label; empty when not swept
@@ -31,7 +33,11 @@ struct Experiment {
   std::string name;
   nlohmann::json config;  ///< the config as read, defaults filled in
   std::unique_ptr<RobotModel> robot;
-  std::unique_ptr<Metric> metric;  ///< refers to *robot
+  std::unique_ptr<Metric> metric;  ///< refers to *robot; the default of every run
+  /// `measure_metrics`: every run's length, energy and speed variation are also measured under
+  /// each of these (result keys "<type>.length", ...), so runs planned with different metrics
+  /// can be compared on common scales.
+  std::vector<std::unique_ptr<Metric>> measure_metrics;
   Eigen::VectorXd q_start, q_goal;
   int samples = 201;
   std::vector<RunSpec> runs;
@@ -41,6 +47,9 @@ struct Experiment {
   /// "cartesian_line (...)", or "none: <why there is no reference>": the result's `reference`.
   std::string reference_note;
 };
+
+/// The metric run `index` plans with: its own, or the experiment's.
+const Metric& run_metric(const Experiment& experiment, size_t index);
 
 /// The `samples` evenly spaced times of [0, 1], both ends included.
 std::vector<double> sample_times(int samples);
@@ -58,6 +67,10 @@ struct RunOutcome {
   Measures measures;
   Eigen::MatrixXd task;                  ///< task point at each sample
   std::map<std::string, double> report;  ///< RobotModel::trajectory_report, added to measures
+  std::string metric;                    ///< the name of the metric the run planned with
+  /// "<metric>.length", "<metric>.energy", "<metric>.speed_variation" under each of
+  /// Experiment::measure_metrics, added to measures.
+  std::map<std::string, double> under_metrics;
   /// max over samples and joints of |q − q_ref| and |q̇ − q̇_ref| against Experiment::reference.
   std::optional<double> reference_error, reference_qd_error;
   std::vector<double> runtime_samples_s;  ///< solve time of each repeat; bvp.solve_time_s is

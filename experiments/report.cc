@@ -93,14 +93,18 @@ std::string report_markdown(const json& doc) {
                     text_or(doc, "created", "unknown") + "\n\n";
   if (doc.contains("reference") && doc["reference"].is_string())
     out += "reference: " + doc["reference"].get<std::string>() + "\n\n";
-  out += "| label | status | iterations | runtime (ms) |";
+  out += "| label | status | metric | iterations | runtime (ms) |";
   for (const std::string& c : columns) out += " " + c + " |";
-  out += "\n|---|---|--:|--:|";
+  out += "\n|---|---|---|--:|--:|";
   for (size_t i = 0; i < columns.size(); ++i) out += "--:|";
   out += "\n";
   for (const json& run : runs) {
     std::string row = "| " + cell(run["label"].get<std::string>()) + " | " +
                       cell(run["status"].get<std::string>()) + " | ";
+    row += (run.contains("metric") && run["metric"].is_string()
+                ? cell(run["metric"].get<std::string>())
+                : std::string("—")) +
+           " | ";
     row += run.contains("iterations") && run["iterations"].is_number_integer()
                ? std::to_string(run["iterations"].get<long>())
                : std::string("—");
@@ -118,7 +122,9 @@ std::string report_markdown(const json& doc) {
     row += " |";
     const bool has = run.contains("measures") && run["measures"].is_object();
     for (const std::string& c : columns) {
-      const char* format = (c == "length" || c == "energy") ? "%.6g" : "%.3g";
+      const bool precise = c == "length" || c == "energy" || c.ends_with(".length") ||
+                           c.ends_with(".energy");
+      const char* format = precise ? "%.6g" : "%.3g";
       row += ' ';
       row += has && run["measures"].contains(c) ? number(run["measures"][c], format) : "—";
       row += " |";

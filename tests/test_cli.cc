@@ -715,13 +715,13 @@ TEST(CliReport, TablesEveryRunOfAProducedResult) {
   EXPECT_EQ(r.err, "");
   EXPECT_TRUE(r.out.starts_with("## paper_3r_baselines — code ")) << r.out;
   EXPECT_NE(r.out.find(", created " + doc["created"].get<std::string>()), std::string::npos);
-  EXPECT_NE(r.out.find("| label | status | iterations | runtime (ms) | boundary_error | "
+  EXPECT_NE(r.out.find("| label | status | metric | iterations | runtime (ms) | boundary_error | "
                        "reference_error | reference_qd_error | straightness | length | energy | "
                        "speed_variation | max_jerk |\n"),
             std::string::npos)
       << r.out;
   for (const json& run : doc["runs"]) {
-    EXPECT_NE(r.out.find("\n| " + run["label"].get<std::string>() + " | converged | "),
+    EXPECT_NE(r.out.find("\n| " + run["label"].get<std::string>() + " | converged | arc_length | "),
               std::string::npos)
         << run["label"] << " missing in:\n"
         << r.out;
