@@ -1,18 +1,39 @@
 #!/usr/bin/env bash
-# The main job: set up, then reproduce the paper's experiment into results/.
-#  - results/paper_3r.json: the paper's end-effector line planned by RK4 shooting on the
-#    reachable reading of its endpoints (d = h = 0; model.md Finding 1);
-#  - results/paper_3r_elbow_down.json: the same line on the other IK branch;
-#  - results/paper_3r_settings.json: the same line under three solver settings;
-#  - results/paper_3r_as_written.txt: the refusal of the endpoints as printed (d = h = 1);
-#  - results/SUMMARY.md: the runs side by side (scripts/summary.py).
+# The main job: set up, then run every shipped experiment into results/, tabulate them and draw
+# the figures.
+#  - paper_3r:            the paper's line by RK4 shooting, CVODE shooting and Ipopt collocation,
+#                         each against the closed form (reachable reading d = h = 0, Finding 1);
+#  - paper_3r_elbow_down: the same line on the other IK branch;
+#  - paper_3r_settings:   finite-difference vs variational Jacobian, coarse vs fine RK4;
+#  - paper_3r_metrics:    arc length vs kinetic energy vs the baseline planners;
+#  - paper_3r_baselines:  the baselines against RK4 shooting alone;
+#  - paper_wheels:        eq 16 as printed vs the exact wheel metric (Finding 2), and where a
+#                         real differential drive goes (Finding 3);
+#  - paper_3r_sweep:      the accuracy/cost frontier of every solver on the paper case;
+#  - long_motion_3r:      a long line that defeats single shooting; multiple shooting and
+#                         collocation solve it;
+#  - paper_3r_as_written: the refusal of the endpoints as printed (d = h = 1);
+#  - REPORT.md:           `geodesic report` of every result; figures/: scripts/plot.py.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-mkdir -p results
+mkdir -p results/figures
 
-for name in paper_3r paper_3r_elbow_down paper_3r_settings; do
+# Experiments in which some runs are expected not to converge (exit status 3): the sweep's
+# coarsest settings are flagged inaccurate, and single shooting fails on the long motion.
+expect_partial=" paper_3r_sweep long_motion_3r "
+results=()
+for name in paper_3r paper_3r_elbow_down paper_3r_settings paper_3r_metrics paper_3r_baselines \
+  paper_wheels paper_3r_sweep long_motion_3r; do
+  set +e
   build/geodesic run "experiments/configs/$name.json" --out "results/$name.json"
+  status=$?
+  set -e
+  if [ "$status" -ne 0 ] && ! { [ "$status" -eq 3 ] && [[ "$expect_partial" == *" $name "* ]]; }; then
+    echo "reproduce: $name ended with exit status $status" >&2
+    exit 1
+  fi
+  results+=("results/$name.json")
 done
 
 # As printed, the config must be refused (exit 2) with the out-of-reach message.
@@ -28,6 +49,7 @@ if [ "$status" -ne 2 ] || [ -e results/paper_3r_as_written.json ]; then
 fi
 echo "paper_3r_as_written refused as expected: $(cat results/paper_3r_as_written.txt)"
 
-python3 scripts/summary.py results/paper_3r.json results/paper_3r_elbow_down.json \
-  results/paper_3r_settings.json > results/SUMMARY.md
-echo "wrote results/SUMMARY.md"
+build/geodesic report "${results[@]}" --out results/REPORT.md
+echo "wrote results/REPORT.md"
+rm -f results/figures/*.png
+/usr/bin/python3 scripts/plot.py "${results[@]}" --out results/figures
