@@ -1,15 +1,26 @@
-// Benchmarks of the geodesic right-hand sides and of the paper's BVP solve (Release build).
-// Set-up happens outside the timed loops; counters report the work done per iteration.
+// Benchmarks of the geodesic right-hand sides and of the BVP solves (Release build): every
+// integrator and strategy on the paper case, the wheel metrics and the long motion.
+// Set-up happens outside the timed loops; counters report the work done per solve.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
+#include <cstdio>
+#include <limits>
+#include <map>
 #include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "experiments/experiment.h"
 #include "metrics/arc_length.h"
 #include "metrics/christoffel.h"
 #include "robots/paper_mobile_3r.h"
-#include "solvers/rk4.h"
-#include "solvers/shooting.h"
 
 namespace {
 
@@ -17,7 +28,11 @@ using geo::Vec;
 
 /// The paper's reachable reading (model.md Finding 1): arm base at the platform centroid.
 struct PaperCase {
-  geo::PaperMobile3r robot{geo::PaperMobile3rParams{.d = 0.0, .h = 0.0}};
+  geo::PaperMobile3r robot{[] {
+    geo::PaperMobile3rParams params;  // no joint limits
+    params.d = params.h = 0.0;
+    return params;
+  }()};
   geo::ArcLengthMetric metric{robot};
   Eigen::Vector3d p_start{1.1422, 0.0414, 1.4506}, p_goal{0.9327, 0.1968, 1.5304};
   Eigen::VectorXd q_start, q_goal;
@@ -64,57 +79,221 @@ void BM_AccelerationTangent(benchmark::State& state) {
 }
 BENCHMARK(BM_AccelerationTangent);
 
-/// The whole paper BVP: RK4 shooting to tol 1e-10 with the given number of steps.
-void BM_PaperBvp(benchmark::State& state, geo::ShootingOptions::Jacobian jacobian) {
-  const PaperCase& c = paper();
-  geo::ShootingOptions options;
-  options.tol = 1e-10;
-  options.jacobian = jacobian;
-  geo::Shooting shooting(options, std::make_unique<geo::Rk4>(static_cast<int>(state.range(0))));
-  geo::BvpProblem problem{&c.metric, c.q_start, c.q_goal, {}};
+// ---------------------------------------------------------------------------------------------
+// The BVP matrix. Each case is an experiment config (robot, metric, endpoints and one run with
+// its integrator and strategy) built with geo::load_experiment before the benchmarks run. The
+// timed loop is the run's solve of the experiment's endpoints (joint limits included) without
+// samples, so shooting and collocation alike are timed without their sampling pass.
+
+/// A robot and its endpoints: the `robot`, `start` and `goal` members of a config.
+struct Scene {
+  const char* name;
+  const char* json;
+};
+
+/// The paper case, experiments/configs/paper_3r.json: d = h = 0, P1 → P2, elbow up.
+const Scene kPaper{"paper", R"(
+  "robot": {"model": "paper_mobile_3r", "d": 0.0, "h": 0.0},
+  "start": {"position": [1.1422, 0.0414, 1.4506], "elbow": "up"},
+  "goal":  {"position": [0.9327, 0.1968, 1.5304], "elbow": "up"})"};
+/// The paper's platform, eq (14) with r = b = 1, between two wheel-angle pairs.
+const Scene kDrive{"drive", R"(
+  "robot": {"model": "differential_drive", "r": 1.0, "b": 1.0},
+  "start": {"joints": [1.0, 0.6]},
+  "goal":  {"joints": [2.2, 1.1]})"};
+/// experiments/configs/long_motion_3r.json: a line 8.5 times the paper's, on which single
+/// shooting fails and multiple shooting converges.
+const Scene kLong{"long", R"(
+  "robot": {"model": "paper_mobile_3r", "d": 0.0, "h": 0.0},
+  "start": {"position": [1.7, 0.4, -0.1], "elbow": "up"},
+  "goal":  {"position": [-0.2, -0.85, -0.6], "elbow": "up"})"};
+
+/// A config of one run, sampled at 201 times (for the accuracy pass; the timed solves take no
+/// samples).
+nlohmann::json config(const Scene& scene, const std::string& metric, const std::string& run) {
+  return nlohmann::json::parse(std::string(R"({"name": "bench", "samples": 201, )") + scene.json +
+                               R"(, "metric": {"type": ")" + metric + R"("}, "runs": [)" + run +
+                               "]}");
+}
+
+std::string rk4(int steps) {
+  return R"("integrator": {"type": "rk4", "steps": )" + std::to_string(steps) + "}";
+}
+
+std::string cvode(const std::string& method, const std::string& rtol) {
+  return R"("integrator": {"type": "cvode", "method": ")" + method + R"(", "rtol": )" + rtol + "}";
+}
+
+std::string shooting(double tol, int segments, const std::string& jacobian) {
+  std::ostringstream text;
+  text << R"("bvp": {"type": "shooting", "tol": )" << tol
+       << R"(, "max_iterations": 50, "segments": )" << segments << R"(, "jacobian": ")" << jacobian
+       << R"("})";
+  return text.str();
+}
+
+std::string collocation(const std::string& scheme, const std::string& hessian) {
+  return R"("bvp": {"type": "collocation", "nodes": 50, "tol": 1e-10, "scheme": ")" + scheme +
+         R"(", "hessian": ")" + hessian + R"("})";
+}
+
+std::string run(const std::string& bvp, const std::string& integrator = "") {
+  return R"({"label": "case", )" + bvp + (integrator.empty() ? "" : ", " + integrator) + "}";
+}
+
+/// The tight reference of a metric without closed-form geodesics: RK4 at 1600 steps (per
+/// segment) with Newton to 1e-13, whose own error is at round-off (RK4 at 400 steps is within
+/// 2e-15 of the paper's closed form, results/BENCHMARKS.md). Solved once per scene, metric and
+/// segment count; empty when it did not converge.
+const geo::Trajectory& tight_reference(const Scene& scene, const std::string& metric,
+                                       int segments) {
+  static std::map<std::string, geo::Trajectory> cache;
+  const std::string key = std::string(scene.name) + "/" + metric + "/" + std::to_string(segments);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    geo::Experiment ex = geo::load_experiment(
+        config(scene, metric, run(shooting(1e-13, segments, "variational"), rk4(1600))));
+    geo::RunOutcome out = geo::run_one(ex, 0);
+    geo::Trajectory trajectory;
+    if (out.bvp.status == geo::SolveStatus::kConverged) trajectory = std::move(out.bvp.trajectory);
+    it = cache.emplace(key, std::move(trajectory)).first;
+  }
+  return it->second;
+}
+
+/// One benchmark case: the built experiment and, once measured, the accuracy of its run.
+struct Case {
+  std::string name;  ///< <scene>/<metric>/<discretisation>/<strategy>
+  const Scene* scene = nullptr;
+  std::string metric;
+  double tol = 1e-10;  ///< the strategy's tol, which the boundary error must reach
+  int segments = 1;    ///< shooting segments, for the tight reference
+  geo::Experiment ex;
+
+  /// reference_error: the run's largest joint error over the 201 samples against the closed
+  /// form (RunOutcome::reference_error), when the experiment has one; otherwise agreement: the
+  /// largest joint difference from the tight reference of the same metric at the same samples.
+  /// Computed on the first call (outside any timed loop); NaN when there is no comparison.
+  std::pair<const char*, double> accuracy() {
+    if (!accuracy_) {
+      const geo::RunOutcome out = geo::run_one(ex, 0);
+      if (out.reference_error) {
+        accuracy_ = {"reference_error", *out.reference_error};
+      } else {
+        const geo::Trajectory& ref = tight_reference(*scene, metric, segments);
+        const geo::Trajectory& traj = out.bvp.trajectory;
+        const bool comparable = !ref.empty() && ref.t == traj.t && ref.q.cols() == traj.q.cols();
+        accuracy_ = {"agreement", comparable ? (traj.q - ref.q).cwiseAbs().maxCoeff()
+                                             : std::numeric_limits<double>::quiet_NaN()};
+      }
+    }
+    return *accuracy_;
+  }
+
+ private:
+  std::optional<std::pair<const char*, double>> accuracy_;
+};
+
+void BM_Bvp(benchmark::State& state, Case* c) {
+  geo::BvpSolver& solver = *c->ex.runs.at(0).solver;
+  geo::BvpProblem problem;
+  problem.metric = c->ex.metric.get();
+  problem.q_start = c->ex.q_start;
+  problem.q_goal = c->ex.q_goal;
+  std::tie(problem.lower, problem.upper) = c->ex.robot->joint_limits();
   geo::BvpResult result;
   for (auto _ : state) {
-    result = shooting.solve(problem);
+    result = solver.solve(problem);
     // The whole struct, not a double member: benchmark 1.7.1's DoNotOptimize(double&) uses an
     // "+m,r" constraint that GCC 12 miscompiles here (the member read back was wrong).
     benchmark::DoNotOptimize(result);
   }
-  if (result.status != geo::SolveStatus::kConverged || !(result.boundary_error <= options.tol)) {
+  if (result.status != geo::SolveStatus::kConverged || !(result.boundary_error <= c->tol)) {
     state.SkipWithError(result.message.c_str());
+    return;
   }
-  state.counters["newton_iterations"] = result.iterations;
+  // Not "iterations": Google Benchmark's JSON has a field of that name (its loop count).
+  state.counters["solver_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
-  // Accuracy of this step count, outside the timed loop: the largest joint error against the
-  // closed form IK(P1 + t (P2 − P1)) over 201 samples (model.md §1), with Newton run to
-  // 1e-13 so that what remains is the integrator's error, not the solve's tolerance.
-  problem.t_samples.resize(201);
-  for (size_t i = 0; i < problem.t_samples.size(); ++i) problem.t_samples[i] = i / 200.0;
-  geo::ShootingOptions tight = options;
-  tight.tol = 1e-13;
-  geo::Shooting reference(tight, std::make_unique<geo::Rk4>(static_cast<int>(state.range(0))));
-  const geo::BvpResult sampled = reference.solve(problem);
-  double error = 0.0;
-  for (size_t i = 0; i < sampled.trajectory.t.size(); ++i) {
-    const double t = sampled.trajectory.t[i];
-    const Eigen::Vector3d p = (1.0 - t) * c.p_start + t * c.p_goal;
-    const Eigen::VectorXd q = c.robot.inverse_kinematics(p, {}).q;
-    error = std::max(error, (sampled.trajectory.q.row(i).transpose() - q).cwiseAbs().maxCoeff());
+  if (const auto steps = result.statistics.find("integrator_steps");
+      steps != result.statistics.end()) {
+    state.counters["integrator_steps"] = steps->second;
   }
-  state.counters["closed_form_error"] = error;
+  state.counters["boundary_error"] = result.boundary_error;
+  const auto [name, error] = c->accuracy();
+  state.counters[name] = error;
 }
-BENCHMARK_CAPTURE(BM_PaperBvp, variational, geo::ShootingOptions::Jacobian::kVariational)
-    ->Arg(8)
-    ->Arg(10)
-    ->Arg(25)
-    ->Arg(50)
-    ->Arg(100)
-    ->Arg(400)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_PaperBvp, finite_difference, geo::ShootingOptions::Jacobian::kFiniteDifference)
-    ->Arg(50)
-    ->Arg(400)
-    ->Unit(benchmark::kMicrosecond);
+
+/// Every case of the matrix.
+std::vector<std::unique_ptr<Case>> make_cases() {
+  std::vector<std::unique_ptr<Case>> cases;
+  const auto add = [&cases](const Scene& scene, const std::string& metric,
+                            const std::string& discretisation, const std::string& strategy,
+                            const std::string& run_json, int segments = 1) {
+    auto c = std::make_unique<Case>();
+    c->name = std::string(scene.name) + "/" + metric + "/" + discretisation + "/" + strategy;
+    c->scene = &scene;
+    c->metric = metric;
+    c->segments = segments;
+    try {
+      c->ex = geo::load_experiment(config(scene, metric, run_json));
+    } catch (const std::exception& e) {
+      throw std::runtime_error(c->name + ": " + e.what());
+    }
+    cases.push_back(std::move(c));
+  };
+  const std::string single = shooting(1e-10, 1, "variational");
+  for (const std::string metric : {"arc_length", "kinetic_energy"}) {
+    const bool arc = metric == "arc_length";
+    // The RK4 step series; on arc length also the short steps and the finite-difference Newton
+    // Jacobian (one integration per unknown and per iteration on top of the shot).
+    const std::vector<int> steps =
+        arc ? std::vector<int>{8, 10, 25, 50, 100, 400} : std::vector<int>{25, 100, 400};
+    for (const int n : steps)
+      add(kPaper, metric, "rk4-" + std::to_string(n), "shooting", run(single, rk4(n)));
+    if (arc) {
+      for (const int n : {50, 400}) {
+        add(kPaper, metric, "rk4-" + std::to_string(n), "shooting-fd",
+            run(shooting(1e-10, 1, "finite_difference"), rk4(n)));
+      }
+    }
+    add(kPaper, metric, "cvode-adams-1e-8", "shooting", run(single, cvode("adams", "1e-8")));
+    add(kPaper, metric, "cvode-adams-1e-10", "shooting", run(single, cvode("adams", "1e-10")));
+    add(kPaper, metric, "cvode-bdf-1e-10", "shooting", run(single, cvode("bdf", "1e-10")));
+    add(kPaper, metric, "rk4-100", "shooting-4", run(shooting(1e-10, 4, "variational"), rk4(100)),
+        4);
+    add(kPaper, metric, "hs-50", "collocation", run(collocation("hermite_simpson", "exact")));
+    add(kPaper, metric, "hs-50-lm", "collocation",
+        run(collocation("hermite_simpson", "limited-memory")));
+    add(kPaper, metric, "trap-50", "collocation", run(collocation("trapezoidal", "exact")));
+  }
+  for (const std::string metric : {"wheel_arc_length", "paper_wheel"}) {
+    add(kDrive, metric, "rk4-400", "shooting", run(single, rk4(400)));
+    add(kDrive, metric, "cvode-adams-1e-10", "shooting", run(single, cvode("adams", "1e-10")));
+    add(kDrive, metric, "hs-50", "collocation", run(collocation("hermite_simpson", "exact")));
+  }
+  add(kLong, "arc_length", "rk4-400", "shooting-4",
+      run(shooting(1e-10, 4, "variational"), rk4(400)), 4);
+  return cases;
+}
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  std::vector<std::unique_ptr<Case>> cases;
+  try {
+    cases = make_cases();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "geo_bench: %s\n", e.what());
+    return 1;
+  }
+  // No MinTime here: it would override --benchmark_min_time, which scripts/bench.sh sets (0.2 s
+  // per repetition keeps the whole matrix, 5 repetitions, within minutes) and smoke runs lower.
+  for (const auto& c : cases)
+    benchmark::RegisterBenchmark(c->name.c_str(), BM_Bvp, c.get())->Unit(benchmark::kMicrosecond);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
