@@ -169,14 +169,18 @@ struct Case {
   double tol = 1e-10;  ///< the strategy's tol, which the boundary error must reach
   int segments = 1;    ///< shooting segments, for the tight reference
   geo::Experiment ex;
+  /// The same run with the solver's tol tightened (shooting 1e-13, collocation 1e-12), so that
+  /// the accuracy measured is the discretisation's own error, not the stopping tolerance's.
+  geo::Experiment tight;
 
-  /// reference_error: the run's largest joint error over the 201 samples against the closed
-  /// form (RunOutcome::reference_error), when the experiment has one; otherwise agreement: the
-  /// largest joint difference from the tight reference of the same metric at the same samples.
-  /// Computed on the first call (outside any timed loop); NaN when there is no comparison.
+  /// reference_error: the tight run's largest joint error over the 201 samples against the
+  /// closed form (RunOutcome::reference_error), when the experiment has one; otherwise
+  /// agreement: the largest joint difference from the tight reference of the same metric at the
+  /// same samples. Computed on the first call (outside any timed loop); NaN when there is no
+  /// comparison.
   std::pair<const char*, double> accuracy() {
     if (!accuracy_) {
-      const geo::RunOutcome out = geo::run_one(ex, 0);
+      const geo::RunOutcome out = geo::run_one(tight, 0);
       if (out.reference_error) {
         accuracy_ = {"reference_error", *out.reference_error};
       } else {
@@ -236,7 +240,11 @@ std::vector<std::unique_ptr<Case>> make_cases() {
     c->metric = metric;
     c->segments = segments;
     try {
-      c->ex = geo::load_experiment(config(scene, metric, run_json));
+      nlohmann::json cfg = config(scene, metric, run_json);
+      c->ex = geo::load_experiment(cfg);
+      nlohmann::json& bvp = cfg["runs"][0]["bvp"];
+      bvp["tol"] = bvp["type"] == "collocation" ? 1e-12 : 1e-13;
+      c->tight = geo::load_experiment(cfg);
     } catch (const std::exception& e) {
       throw std::runtime_error(c->name + ": " + e.what());
     }

@@ -135,12 +135,12 @@ def main(path_in, path_out):
         "takes no samples. Counters are per solve: solver iterations (Newton, or Ipopt for "
         "collocation), RHS evaluations (geodesic right-hand sides; metric evaluations for "
         "collocation), integrator steps (summed over segments and shots), the boundary error "
-        "max |q(1) − q_goal| reached. The accuracy column is measured once, on the same run "
-        "sampled at 201 times: for metrics with straight-line geodesics the largest joint error "
+        "max |q(1) − q_goal| reached (tol 1e-10). The accuracy column is measured once, on the "
+        "same run with its tol tightened (shooting 1e-13, collocation 1e-12, so that what remains "
+        "is the discretisation's own error) and sampled at 201 times: for metrics with straight-line geodesics the largest joint error "
         "against the closed form IK(p0 + t (p1 − p0)) (*closed form*), otherwise the largest "
         "joint difference from a tight reference of the same metric, RK4 shooting at 1600 "
-        "steps and tol 1e-13 (*agreement*). Both include the solve's stopping error (tol "
-        "1e-10), not only the discretisation's.",
+        "steps and tol 1e-13 (*agreement*).",
         "",
     ]
     paragraph = targets(rows)
