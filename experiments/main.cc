@@ -149,7 +149,7 @@ void list_registry(const RegistryT& registry, const char* heading) {
   std::cout << heading << ":\n";
   for (const auto& entry : registry.entries()) {
     std::cout << "  " << entry.name;
-    for (size_t pad = entry.name.size(); pad < 18; ++pad) std::cout << ' ';
+    for (size_t pad = entry.name.size(); pad < 20; ++pad) std::cout << ' ';
     std::cout << entry.description << "\n";
   }
 }

@@ -132,8 +132,14 @@ fs::path shipped_config(const std::string& name) {
   return fs::path(SOURCE_DIR) / "experiments" / "configs" / name;
 }
 
+/// The shipped paper config cut down to its first run (RK4 shooting), the base that the
+/// contract tests below vary.
 const json& paper_3r_config() {
-  static const json config = json::parse(read_text(shipped_config("paper_3r.json")));
+  static const json config = [] {
+    json c = json::parse(read_text(shipped_config("paper_3r.json")));
+    c["runs"] = json::array({c["runs"][0]});
+    return c;
+  }();
   return config;
 }
 
@@ -571,7 +577,14 @@ TEST(CliRun, PaperConfigConvergesToTheStraightSegment) {
   EXPECT_TRUE(config["metric"].contains("singular_rcond"));
   EXPECT_EQ(config["samples"], 201);
 
-  ASSERT_EQ(doc["runs"].size(), 1u);
+  // RK4 shooting, CVODE shooting (Adams, BDF) and collocation (50 and 14 nodes): every one
+  // within 1e-8 of the closed form IK(P1 + t (P2 − P1)) at every sample.
+  ASSERT_EQ(doc["runs"].size(), 5u);
+  EXPECT_EQ(doc["reference"], "cartesian_line (closed form IK along the task segment)");
+  for (const json& each : doc["runs"]) {
+    EXPECT_EQ(each["status"], "converged") << each["label"] << ": " << each["message"];
+    EXPECT_LE(each["measures"]["reference_error"].get<double>(), 1e-8) << each["label"];
+  }
   const json& run = doc["runs"][0];
   EXPECT_EQ(run["label"], "rk4-shooting");
   EXPECT_EQ(run["status"], "converged");

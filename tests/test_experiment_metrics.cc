@@ -101,8 +101,9 @@ TEST(ExperimentMetrics, ConfigErrorsNameTheField) {
             "measure_metrics[1].type: duplicate metric \"arc_length\"");
   EXPECT_EQ(error_of("/measure_metrics", 3),
             "measure_metrics: expected an array of metric objects, got number");
-  EXPECT_TRUE(error_of("/runs/1/metric/type", "riemann").starts_with("runs[1].metric.type: unknown "
-                                                                     "metric \"riemann\""))
+  EXPECT_TRUE(error_of("/runs/1/metric/type", "riemann")
+                  .starts_with("runs[1].metric.type: unknown "
+                               "metric \"riemann\""))
       << error_of("/runs/1/metric/type", "riemann");
   EXPECT_EQ(error_of("/runs/4/integrator", {{"type", "rk4"}}),
             "runs[4].integrator: collocation does not use an integrator");

@@ -210,9 +210,14 @@ TEST(MultipleShooting, ShippedLongMotionConfigShowsTheSame) {
   std::ifstream in(path);
   ASSERT_TRUE(in.good()) << path;
   Experiment ex = load_experiment(nlohmann::json::parse(in));
-  ASSERT_EQ(ex.runs.size(), 2u);
+  ASSERT_EQ(ex.runs.size(), 5u);
   const RunOutcome single = run_one(ex, 0), multiple = run_one(ex, 1);
   EXPECT_EQ(single.bvp.status, SolveStatus::kIntegrationFailed) << single.bvp.message;
+  // Collocation from the same joint-line guess needs no shot to survive: it converges too.
+  for (size_t i = 3; i < 5; ++i) {
+    const RunOutcome colloc = run_one(ex, i);
+    EXPECT_EQ(colloc.bvp.status, SolveStatus::kConverged) << colloc.bvp.message;
+  }
   ASSERT_EQ(multiple.bvp.status, SolveStatus::kConverged) << multiple.bvp.message;
   ASSERT_TRUE(multiple.has_measures);
   // A straight task line at constant speed: L = |p1 − p0| and energy L².

@@ -428,7 +428,7 @@ TEST(PaperExperiment, ShippedConfigReproducesTheStraightLine) {
   const PaperCase c;
   EXPECT_LE((ex.q_start - c.ik(kP1, "up")).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_LE((ex.q_goal - c.ik(kP2, "up")).cwiseAbs().maxCoeff(), 0.0);
-  ASSERT_EQ(ex.runs.size(), 1u);
+  ASSERT_EQ(ex.runs.size(), 5u);  // RK4 shooting, CVODE shooting ×2, collocation ×2
   const RunOutcome out = run_one(ex, 0);
   ASSERT_EQ(out.bvp.status, SolveStatus::kConverged) << out.bvp.message;
   ASSERT_TRUE(out.has_measures);
