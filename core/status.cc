@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 9> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 10> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -17,6 +17,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 9> kNames{{
     {SolveStatus::kStalled, "stalled"},
     {SolveStatus::kInvalidInput, "invalid_input"},
     {SolveStatus::kInaccurate, "inaccurate"},
+    {SolveStatus::kLimitsViolated, "joint_limits_violated"},
 }};
 
 }  // namespace

@@ -17,6 +17,7 @@ enum class SolveStatus {
   kInvalidInput,       ///< "invalid_input": the problem or the options break a stated rule
   kInaccurate,         ///< "inaccurate": converged, but an invariant check shows the integrator
                        ///< did not resolve the solution
+  kLimitsViolated,     ///< "joint_limits_violated": a plan that leaves the robot's joint limits
 };
 
 std::string_view ToString(SolveStatus status);

@@ -59,6 +59,38 @@ void require_regular(const Metric& metric, const Params& params, const Eigen::Ve
   }
 }
 
+/// No plan starts or ends outside the robot's joint limits: refuse such an endpoint.
+void require_within_limits(const RobotModel& robot, const Params& params,
+                           const Eigen::VectorXd& q) {
+  const auto [lower, upper] = robot.joint_limits();
+  for (Eigen::Index i = 0; i < lower.size(); ++i) {
+    if (q[i] < lower[i] || q[i] > upper[i]) {
+      std::ostringstream msg;
+      msg << "joint " << i << " = " << q[i] << " is outside the robot's limits [" << lower[i]
+          << ", " << upper[i] << "]";
+      throw ConfigError(params.path(), msg.str());
+    }
+  }
+}
+
+/// The largest excursion of the samples beyond the joint limits (0 inside), and where.
+double limit_excursion(const RobotModel& robot, const Eigen::MatrixXd& q, Eigen::Index* joint,
+                       Eigen::Index* sample) {
+  const auto [lower, upper] = robot.joint_limits();
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < q.rows(); ++i) {
+    for (Eigen::Index j = 0; j < lower.size(); ++j) {
+      const double out = std::max(lower[j] - q(i, j), q(i, j) - upper[j]);
+      if (out > worst) {
+        worst = out;
+        *joint = j;
+        *sample = i;
+      }
+    }
+  }
+  return worst;
+}
+
 json matrix_rows(const Eigen::MatrixXd& m) {
   json rows = json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -329,6 +361,8 @@ Experiment load_experiment(const json& config) {
   if (goal.has("position")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
   require_regular(*ex.metric, start, ex.q_start);
   require_regular(*ex.metric, goal, ex.q_goal);
+  require_within_limits(*ex.robot, start, ex.q_start);
+  require_within_limits(*ex.robot, goal, ex.q_goal);
   if (top.has("measure_metrics")) {
     const json& list = top.raw("measure_metrics");
     if (!list.is_array())
@@ -430,6 +464,19 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   if (!out.repeats_identical)
     out.bvp.message += "; the repeats differ: the solve is not deterministic";
   const Trajectory& traj = out.bvp.trajectory;
+  // Strategies that cannot impose the joint limits (shooting, the baselines) are checked here:
+  // a plan that leaves them is no plan for this robot. 1e-9 rad of slack for round-off.
+  Eigen::Index joint = 0, sample = 0;
+  if (!traj.empty() && out.bvp.status == SolveStatus::kConverged) {
+    const double excursion = limit_excursion(*ex.robot, traj.q, &joint, &sample);
+    if (excursion > 1e-9) {
+      std::ostringstream msg;
+      msg << "; but joint " << joint << " leaves its limits by " << excursion << " at t = "
+          << traj.t[static_cast<size_t>(sample)];
+      out.bvp.status = SolveStatus::kLimitsViolated;
+      out.bvp.message += msg.str();
+    }
+  }
   if (!traj.empty()) {
     out.task = task_points(ex.robot->task_map(), traj.q);
     out.measures = compute_measures(metric, traj, out.task, ex.q_goal);
@@ -446,6 +493,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     if (!ref.empty() && ref.t == traj.t && ref.q.cols() == traj.q.cols()) {
       out.reference_error = (traj.q - ref.q).cwiseAbs().maxCoeff();
       out.reference_qd_error = (traj.qd - ref.qd).cwiseAbs().maxCoeff();
+      out.reference_is_own = metric.name() == ex.metric->name();
     }
   }
   return out;
@@ -488,8 +536,11 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
                          {"speed_variation", finite_or_null(m.speed_variation)},
                          {"max_jerk", finite_or_null(m.max_jerk)}};
       if (o.reference_error) {
-        run["measures"]["reference_error"] = finite_or_null(*o.reference_error);
-        run["measures"]["reference_qd_error"] = finite_or_null(*o.reference_qd_error);
+        const bool own = o.reference_is_own;
+        run["measures"][own ? "reference_error" : "reference_distance"] =
+            finite_or_null(*o.reference_error);
+        run["measures"][own ? "reference_qd_error" : "reference_qd_distance"] =
+            finite_or_null(*o.reference_qd_error);
       }
       for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
       for (const auto& [key, value] : o.under_metrics)

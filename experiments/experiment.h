@@ -73,6 +73,10 @@ struct RunOutcome {
   std::map<std::string, double> under_metrics;
   /// max over samples and joints of |q − q_ref| and |q̇ − q̇_ref| against Experiment::reference.
   std::optional<double> reference_error, reference_qd_error;
+  /// False when the run planned with another metric than the experiment's (whose geodesic the
+  /// reference is): its reference errors are then distances from that geodesic, written as
+  /// `reference_distance` and `reference_qd_distance`.
+  bool reference_is_own = true;
   std::vector<double> runtime_samples_s;  ///< solve time of each repeat; bvp.solve_time_s is
                                           ///< their median
   bool repeats_identical = true;          ///< every repeat gave bit-identical results

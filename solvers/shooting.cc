@@ -278,9 +278,14 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
       sampler.index.push_back(-1);
     }
     start_state(j, z, x_);
-    plain_.clear_singularity();
-    plain_.initial_state(x_.head(n_), x_.tail(n_), y_plain_);
-    r = integrator_.integrate(plain_, times, y_plain_, &sampler);
+    // The same system as the converged shots, sensitivities included: an adaptive integrator
+    // (CVODE) then takes the same steps, so the samples lie on the trajectory whose boundary
+    // error Newton measured, not on a re-integration with its own error.
+    GeodesicOde& ode = S_ == 1 ? sensitive_v_ : sensitive_x_;
+    Eigen::VectorXd& y = S_ == 1 ? y_v_ : y_x_;
+    ode.clear_singularity();
+    ode.initial_state(x_.head(n_), x_.tail(n_), y);
+    r = integrator_.integrate(ode, times, y, &sampler);
   }
   if (!r.ok() || !sampler.ok()) {
     out = Trajectory{};
