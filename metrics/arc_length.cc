@@ -74,6 +74,67 @@ struct Pullback {
   }
 };
 
+/// The pullback spray of a square 3 × 3 task map (the paper's arm) at fixed size, from the task
+/// map's fixed-size jet. With J square, G a = −Jᵀ h is J a = −h, solved with J's closed-form
+/// inverse once G's exact 1-norm rcond has passed; the tangent of every direction is then
+///   δa = −J⁻¹ (K + T) δq − 2 J⁻¹ J̇ δv,  K = [∂_0 J a, ∂_1 J a, ∂_2 J a],
+/// the same linear map as Pullback::tangent (δJ a = K δq), formed once for all directions.
+struct Square3 {
+  TaskJet3 jet;
+  Eigen::Matrix3d J_dot, J_inv;
+  Eigen::Vector3d v, a;
+
+  bool solve(double singular_rcond) {
+    J_dot = v[0] * jet.dJ[0] + v[1] * jet.dJ[1] + v[2] * jet.dJ[2];
+    const Eigen::Vector3d h = J_dot * v;
+    const Eigen::Matrix3d G = jet.J.transpose() * jet.J;
+    const auto norm1 = [](const Eigen::Matrix3d& A) {
+      return A.cwiseAbs().colwise().sum().maxCoeff();
+    };
+    // As pullback::reciprocal_condition; a NaN counts as singular.
+    const double rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
+    if (!(rcond >= singular_rcond)) return false;
+    J_inv = jet.J.inverse();
+    a.noalias() = -(J_inv * h);
+    return true;
+  }
+
+  /// da.col(c) for every column of (dq, dv), after solve() with jet.T loaded.
+  void tangent(MatIn dq, MatIn dv, MatOut da) const {
+    Eigen::Matrix3d K;
+    for (int k = 0; k < 3; ++k) K.col(k).noalias() = jet.dJ[k] * a;
+    K += jet.T;
+    const Eigen::Matrix3d A_q = -(J_inv * K);
+    const Eigen::Matrix3d A_v = -2.0 * (J_inv * J_dot);
+    for (Eigen::Index c = 0; c < dq.cols(); ++c) {
+      const Eigen::Vector3d dq_c = dq.col(c), dv_c = dv.col(c);
+      Eigen::Vector3d da_c = A_q * dq_c;
+      da_c.noalias() += A_v * dv_c;
+      da.col(c) = da_c;
+    }
+  }
+};
+
+bool square3_acceleration(const TaskMap& task, double rcond, VecIn q, VecIn v, VecOut a) {
+  Square3 p;
+  p.v = v;
+  task.evaluate_3x3(q, nullptr, p.jet);
+  if (!p.solve(rcond)) return false;
+  a = p.a;
+  return true;
+}
+
+bool square3_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn dq, MatIn dv,
+                     VecOut a, MatOut da) {
+  Square3 p;
+  p.v = v;
+  task.evaluate_3x3(q, &p.v, p.jet);
+  if (!p.solve(rcond)) return false;
+  p.tangent(dq, dv, da);
+  a = p.a;
+  return true;
+}
+
 template <int M, int N>
 bool pullback_acceleration(const TaskMap& task, double rcond, VecIn q, VecIn v, VecOut a) {
   TaskJet jet;
@@ -136,14 +197,14 @@ void ArcLengthMetric::tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const 
 }
 
 bool ArcLengthMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
-  return is_3x3(task_) ? pullback_acceleration<3, 3>(task_, singular_rcond(), q, v, a)
+  return is_3x3(task_) ? square3_acceleration(task_, singular_rcond(), q, v, a)
                        : pullback_acceleration<Eigen::Dynamic, Eigen::Dynamic>(
                              task_, singular_rcond(), q, v, a);
 }
 
 bool ArcLengthMetric::acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
                                            MatOut da) const {
-  return is_3x3(task_) ? pullback_tangent<3, 3>(task_, singular_rcond(), q, v, dq, dv, a, da)
+  return is_3x3(task_) ? square3_tangent(task_, singular_rcond(), q, v, dq, dv, a, da)
                        : pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>(task_, singular_rcond(),
                                                                           q, v, dq, dv, a, da);
 }

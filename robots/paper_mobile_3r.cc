@@ -100,32 +100,41 @@ void PaperArmPoint::evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat&
   fill_third(t, v, T);
 }
 
-void PaperArmPoint::fill_jet(const Trig& t, TaskJet& jet) const {
-  jet.p = shoulder_ + world_R_platform_ * partial(t, 0, 0, 0);
-  jet.J.resize(3, 3);
-  jet.J << partial(t, 1, 0, 0), partial(t, 0, 1, 0), partial(t, 0, 0, 1);
-  to_world(jet.J);
+void PaperArmPoint::platform_jet(const Trig& t, Eigen::Matrix3d& J,
+                                 std::array<Eigen::Matrix3d, 3>& dJ) const {
+  J.col(0) = partial(t, 1, 0, 0);
+  J.col(1) = partial(t, 0, 1, 0);
+  J.col(2) = partial(t, 0, 0, 1);
   // The six distinct second partials, ∂²f/∂q_k∂q_j = column j of dJ[k].
   const Eigen::Vector3d f11 = partial(t, 2, 0, 0), f12 = partial(t, 1, 1, 0),
                         f13 = partial(t, 1, 0, 1), f22 = partial(t, 0, 2, 0),
                         f23 = partial(t, 0, 1, 1), f33 = partial(t, 0, 0, 2);
-  jet.dJ[0].resize(3, 3);
-  jet.dJ[0] << f11, f12, f13;
-  jet.dJ[1].resize(3, 3);
-  jet.dJ[1] << f12, f22, f23;
-  jet.dJ[2].resize(3, 3);
-  jet.dJ[2] << f13, f23, f33;
-  for (int k = 0; k < 3; ++k) to_world(jet.dJ[k]);
+  dJ[0] << f11, f12, f13;
+  dJ[1] << f12, f22, f23;
+  dJ[2] << f13, f23, f33;
 }
 
-void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
+void PaperArmPoint::fill_jet(const Trig& t, TaskJet& jet) const {
+  jet.p = shoulder_ + world_R_platform_ * partial(t, 0, 0, 0);
+  Eigen::Matrix3d J;
+  std::array<Eigen::Matrix3d, 3> dJ;
+  platform_jet(t, J, dJ);
+  jet.J = J;
+  to_world(jet.J);
+  for (int k = 0; k < 3; ++k) {
+    jet.dJ[k] = dJ[k];
+    to_world(jet.dJ[k]);
+  }
+}
+
+Eigen::Matrix3d PaperArmPoint::platform_third(const Trig& t, double v0, double v1,
+                                              double v2) const {
   // The ten distinct third partials D[a1][a2] = ∂^a1_θ1 ∂^a2_θ2 ∂^(3−a1−a2)_θ3 f, and
   // T(:, k) = Σ_ij v_i v_j ∂_k ∂_i ∂_j f.
   Eigen::Vector3d D[4][4];
   for (int a1 = 0; a1 <= 3; ++a1) {
     for (int a2 = 0; a1 + a2 <= 3; ++a2) D[a1][a2] = partial(t, a1, a2, 3 - a1 - a2);
   }
-  const double v0 = v[0], v1 = v[1], v2 = v[2];
   const double w00 = v0 * v0, w11 = v1 * v1, w22 = v2 * v2;
   const double w01 = 2.0 * v0 * v1, w02 = 2.0 * v0 * v2, w12 = 2.0 * v1 * v2;
   // Σ_{i<=j} w_ij D(e_k + e_i + e_j), the off-diagonal weights doubled.
@@ -136,8 +145,23 @@ void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
   };
   Eigen::Matrix3d sum;
   sum << column(0), column(1), column(2);
-  T = sum;
+  return sum;
+}
+
+void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
+  T = platform_third(t, v[0], v[1], v[2]);
   to_world(T);
+}
+
+void PaperArmPoint::evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const {
+  const Trig t(q);
+  platform_jet(t, jet.J, jet.dJ);
+  if (v != nullptr) jet.T = platform_third(t, (*v)[0], (*v)[1], (*v)[2]);
+  if (rotated_) {
+    jet.J = world_R_platform_ * jet.J;
+    for (Eigen::Matrix3d& M : jet.dJ) M = world_R_platform_ * M;
+    if (v != nullptr) jet.T = world_R_platform_ * jet.T;
+  }
 }
 
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <memory>
 
 #include <Eigen/Core>
@@ -38,6 +39,7 @@ class PaperArmPoint final : public TaskMap {
   void evaluate(VecIn q, TaskJet& jet) const override;
   void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
   void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override;
+  void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const override;
 
  private:
   struct Trig;
@@ -45,6 +47,10 @@ class PaperArmPoint final : public TaskMap {
   Eigen::Vector3d partial(const Trig& trig, int a1, int a2, int a3) const;
   void fill_jet(const Trig& trig, TaskJet& jet) const;
   void fill_third(const Trig& trig, VecIn v, TaskMat& T) const;
+  /// J and dJ[k] in the platform frame.
+  void platform_jet(const Trig& trig, Eigen::Matrix3d& J, std::array<Eigen::Matrix3d, 3>& dJ) const;
+  /// T(v) in the platform frame.
+  Eigen::Matrix3d platform_third(const Trig& trig, double v0, double v1, double v2) const;
   /// Rotates platform-frame columns into the world frame (a no-op when φ = 0).
   void to_world(TaskMat& M) const;
 
@@ -92,6 +98,9 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
   }
   void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override {
     end_effector_.evaluate_with_third(q, v, jet, T);
+  }
+  void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const override {
+    end_effector_.evaluate_3x3(q, v, jet);
   }
 
  private:

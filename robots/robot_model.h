@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,6 +22,13 @@ struct TaskJet {
   TaskMatArray dJ;  ///< dJ[k] = ∂J/∂q_k; column j of dJ[k] is ∂²f/∂q_k∂q_j = column k of dJ[j]
 };
 
+/// The derivatives of a square 3 × 3 task map at fixed size, for the pullback kernels: J, dJ[k]
+/// as in TaskJet and, when asked for, T as in TaskMap::third_derivative_vv().
+struct TaskJet3 {
+  Eigen::Matrix3d J, T;
+  std::array<Eigen::Matrix3d, 3> dJ;
+};
+
 /// A smooth map from joint coordinates to a task space. Pullback metrics (G = JᵀJ) are built
 /// from it, and the measures use it for straightness. Implementations give exact derivatives.
 class TaskMap {
@@ -37,6 +45,20 @@ class TaskMap {
   virtual void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
     evaluate(q, jet);
     third_derivative_vv(q, v, T);
+  }
+  /// For dof() == task_dim() == 3: J, dJ and, if `v` is not null, T(v) at fixed size. The
+  /// default copies them from evaluate() and third_derivative_vv(); models override it to skip
+  /// the dynamic-size jet.
+  virtual void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const {
+    TaskJet dynamic;
+    evaluate(q, dynamic);
+    jet.J = dynamic.J;
+    for (int k = 0; k < 3; ++k) jet.dJ[k] = dynamic.dJ[k];
+    if (v != nullptr) {
+      TaskMat T;
+      third_derivative_vv(q, *v, T);
+      jet.T = T;
+    }
   }
 };
 

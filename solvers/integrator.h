@@ -65,6 +65,10 @@ class Integrator {
   virtual std::string_view name() const = 0;
   virtual IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                                       OdeObserver* observer) = 0;
+  /// True if the base state x of a system with sensitivities comes out bitwise the same as
+  /// when x is integrated alone (fixed steps: no error control that sees the sensitivities).
+  /// Shooting then integrates a trial it expects to converge without its Jacobian.
+  virtual bool base_state_ignores_sensitivities() const { return false; }
 };
 
 using IntegratorRegistry = Registry<Integrator, Params&>;

@@ -20,6 +20,8 @@ class Rk4 final : public Integrator {
   std::string_view name() const override { return "rk4"; }
   IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                               OdeObserver* observer) override;
+  /// Every component takes the same fixed steps, elementwise.
+  bool base_state_ignores_sensitivities() const override { return true; }
 
  private:
   int steps_;

@@ -437,6 +437,13 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     defect = S > 1 ? r.head(N - n).cwiseAbs().maxCoeff() : 0.0;
   };
 
+  // The largest of the boundary error and the continuity defect, as measure() splits it.
+  const auto error_of = [&](const Eigen::VectorXd& r) {
+    return std::max(r.tail(n).cwiseAbs().maxCoeff(),
+                    S > 1 ? r.head(N - n).cwiseAbs().maxCoeff() : 0.0);
+  };
+  double previous_norm = std::numeric_limits<double>::infinity();  // |R| of the last iterate
+
   if (!system.evaluate(z, R, true)) {
     result.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached t = 1
     finish(system.failure, system.message + " (initial guess)");
@@ -477,12 +484,26 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     ++result.iterations;
     // Backtracking on |R|₂ with the Armijo condition for the Newton direction.
     const double norm = R.norm();
+    // A converged iterate needs no Jacobian. Quadratic convergence predicts |R_trial| ≈
+    // |R| (|R| / |R_previous|)²; when that is below tol the trials are integrated without
+    // their Jacobian, and an accepted trial that has not converged after all is integrated
+    // again with it. Only for integrators whose base state does not depend on the
+    // sensitivities (rk4): the iterates and residuals are then the same bit for bit, and the
+    // guess changes only the work done.
+    const double ratio = norm / previous_norm;
+    const bool skip_jacobian = integrator_->base_state_ignores_sensitivities() &&
+                               std::isfinite(previous_norm) && norm * ratio * ratio <= options_.tol;
+    previous_norm = norm;
     double lambda = 1.0;
     std::string last_failure;
     for (;;) {
       z_trial = z + lambda * delta;
-      const bool integrated = system.evaluate(z_trial, R_trial, true);
-      if (integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm) break;
+      bool integrated = system.evaluate(z_trial, R_trial, !skip_jacobian);
+      bool accepted = integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm;
+      if (accepted && skip_jacobian && error_of(R_trial) > options_.tol) {
+        integrated = accepted = system.evaluate(z_trial, R_trial, true);
+      }
+      if (accepted) break;
       if (!integrated) last_failure = system.message;
       lambda *= 0.5;
       if (lambda < options_.min_step) break;

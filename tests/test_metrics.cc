@@ -459,6 +459,48 @@ TEST(ArcLengthMetric, AccelerationTangentValueEqualsAcceleration) {
   }
 }
 
+/// Forwards to a task map without overriding evaluate_3x3(): the TaskMap default, from the
+/// dynamic-size jet.
+class DynamicOnly final : public TaskMap {
+ public:
+  explicit DynamicOnly(const TaskMap& map) : map_(map) {}
+  int dof() const override { return map_.dof(); }
+  int task_dim() const override { return map_.task_dim(); }
+  void evaluate(VecIn q, TaskJet& jet) const override { map_.evaluate(q, jet); }
+  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override {
+    map_.third_derivative_vv(q, v, T);
+  }
+
+ private:
+  const TaskMap& map_;
+};
+
+TEST(PaperArmPoint, FixedSizeJetEqualsDynamicJet) {
+  // The arm's own fixed-size jet (the pullback kernels' input) against the dynamic jet through
+  // the TaskMap default, for every mass point on random (rotated) platforms.
+  std::mt19937 rng(35);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const PaperMobile3rParams p = random_params(rng);
+    const PaperMobile3r robot(p);
+    const Eigen::Vector3d q = random_angles(rng), v = random_vector(rng);
+    for (int i = 0; i < robot.mass_point_count(); ++i) {
+      const TaskMap& map = robot.mass_point(i);
+      TaskJet3 fixed, dynamic, no_third;
+      map.evaluate_3x3(q, &v, fixed);
+      DynamicOnly(map).evaluate_3x3(q, &v, dynamic);
+      map.evaluate_3x3(q, nullptr, no_third);
+      const double scale = 1.0 + dynamic.J.norm();
+      EXPECT_LE((fixed.J - dynamic.J).norm(), 1e-15 * scale) << "point " << i;
+      EXPECT_LE((fixed.T - dynamic.T).norm(), 1e-15 * (1.0 + dynamic.T.norm())) << "point " << i;
+      EXPECT_EQ(no_third.J, fixed.J);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_LE((fixed.dJ[k] - dynamic.dJ[k]).norm(), 1e-15 * scale) << "point " << i;
+        EXPECT_EQ(no_third.dJ[k], fixed.dJ[k]);
+      }
+    }
+  }
+}
+
 TEST(ArcLengthMetric, AccelerationTangentMatchesFiniteDifferences) {
   std::mt19937 rng(33);
   double worst = 0.0;
