@@ -105,8 +105,8 @@ std::string report_markdown(const json& doc) {
                 ? cell(run["metric"].get<std::string>())
                 : std::string("—")) +
            " | ";
-    row += run.contains("iterations") && run["iterations"].is_number_integer()
-               ? std::to_string(run["iterations"].get<long>())
+    row += run.contains("iterations") && run["iterations"].is_number()
+               ? number(run["iterations"], "%.0f")
                : std::string("—");
     row += " | ";
     if (run.contains("runtime_s") && run["runtime_s"].is_number()) {
@@ -122,8 +122,8 @@ std::string report_markdown(const json& doc) {
     row += " |";
     const bool has = run.contains("measures") && run["measures"].is_object();
     for (const std::string& c : columns) {
-      const bool precise = c == "length" || c == "energy" || c.ends_with(".length") ||
-                           c.ends_with(".energy");
+      const bool precise =
+          c == "length" || c == "energy" || c.ends_with(".length") || c.ends_with(".energy");
       const char* format = precise ? "%.6g" : "%.3g";
       row += ' ';
       row += has && run["measures"].contains(c) ? number(run["measures"][c], format) : "—";

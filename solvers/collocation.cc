@@ -248,6 +248,8 @@ bool CollocationOptions::IsValid(std::string* error) const {
     msg << "print_level: expected an integer in [0, 12], got " << print_level;
   } else if (!(max_time_s > 0.0)) {
     msg << "max_time_s: expected a positive number, got " << max_time_s;
+  } else if (!(speed_tol > 0.0)) {
+    msg << "speed_tol: expected a positive number, got " << speed_tol;
   } else {
     return true;
   }
@@ -610,7 +612,8 @@ Collocation::~Collocation() = default;
 std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
                                                     std::unique_ptr<Integrator> /*integrator*/) {
   CollocationOptions o;
-  o.nodes = params.integer("nodes", o.nodes, 3, 1000000);
+  // 10⁵ nodes already take about 1.3 GB and 12 s in Ipopt and MUMPS.
+  o.nodes = params.integer("nodes", o.nodes, 3, 100000);
   o.scheme = params.choice("scheme", {"hermite_simpson", "trapezoidal"}, "hermite_simpson") ==
                      "hermite_simpson"
                  ? CollocationScheme::kHermiteSimpson
@@ -623,6 +626,7 @@ std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
   o.linear_solver = params.string("linear_solver", o.linear_solver);
   o.print_level = params.integer("print_level", o.print_level, 0, 12);
   o.max_time_s = params.positive("max_time_s", o.max_time_s);
+  o.speed_tol = params.positive("speed_tol", o.speed_tol);
   std::string error;
   if (!o.IsValid(&error)) {
     const size_t colon = error.find(':');
@@ -716,10 +720,30 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     msg << "; the metric was singular (or a value not finite) at q = ("
         << nlp.singular_q().transpose() << ")";
   }
-  result.message = msg.str();
-
   const std::vector<double>& x = tnlp->solution();
   const int s = 2 * n;
+  double speed_drift = 0.0;
+  if (result.status == SolveStatus::kConverged && tnlp->have_solution()) {
+    // The speed invariant at the nodes, relative to the start's.
+    Mat G(n, n);
+    double s0 = 0.0;
+    for (int k = 0; k < options_.nodes; ++k) {
+      const Eigen::Map<const Eigen::VectorXd> q(x.data() + s * k, n), v(x.data() + s * k + n, n);
+      problem.metric->tensor(q, G);
+      const double speed = v.dot(G * v);
+      if (k == 0) s0 = speed;
+      speed_drift = std::max(speed_drift, s0 > 0.0 ? std::abs(speed - s0) / s0 : std::abs(speed));
+    }
+    if (!(speed_drift <= options_.speed_tol)) {
+      result.status = SolveStatus::kInaccurate;
+      msg << ", but the speed q̇ᵀGq̇ varies by " << speed_drift
+          << " (relative) over the nodes, above speed_tol " << options_.speed_tol
+          << ": the grid does not resolve this geodesic (more nodes; or it straddles the "
+             "metric's singular set)";
+    }
+  }
+  result.message = msg.str();
+
   if (tnlp->have_solution()) {
     result.initial_velocity = Eigen::Map<const Eigen::VectorXd>(x.data() + n, n);
     result.boundary_error =
@@ -744,6 +768,7 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
       {"jacobian_evaluations", static_cast<double>(tnlp->jacobian_evaluations)},
       {"hessian_evaluations", static_cast<double>(tnlp->hessian_evaluations)},
       {"singular_evaluations", static_cast<double>(nlp.singular_evaluations())},
+      {"speed_drift", speed_drift},
   };
   result.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -37,6 +37,13 @@ struct CollocationOptions {
   /// Ipopt `max_cpu_time`, and a wall-time stop checked after every iteration: every run ends
   /// within about this.
   double max_time_s = 60.0;
+  /// A solution whose speed q̇ᵀGq̇ (constant on an exact geodesic) varies by more than this,
+  /// relative, over the nodes is reported as kInaccurate: the grid did not resolve the geodesic
+  /// (or it straddles the metric's singular set, which no node lands on). Looser than
+  /// shooting's default: the speed of a coarse but sound grid varies by its discretisation
+  /// error (2e-5 for 20 trapezoidal nodes on the paper case), while a solution across the
+  /// singular set varies by O(1).
+  double speed_tol = 1e-3;
 
   /// True when every option is in range; otherwise false with `error` naming the option.
   bool IsValid(std::string* error) const;
