@@ -27,6 +27,11 @@ struct BvpProblem {
   /// Called after each iteration with its number and the boundary error reached (optional;
   /// for progress reports on long solves).
   std::function<void(int iteration, double boundary_error)> on_iteration;
+
+  /// What every strategy relies on: a metric, endpoints of its dimension and finite, sample
+  /// times increasing from 0 to 1, consistent joint limits containing both endpoints. False
+  /// with `error` naming the broken rule otherwise.
+  bool IsValid(std::string* error) const;
 };
 
 /// A sampled trajectory; row i of each matrix is the value at t[i].

@@ -339,35 +339,6 @@ bool ShootingOptions::IsValid(int dof, std::string* error) const {
   return false;
 }
 
-namespace {
-
-/// Checks what solve() relies on; the message names the broken rule.
-bool valid_problem(const BvpProblem& problem, std::string* error) {
-  if (problem.metric == nullptr) {
-    *error = "problem.metric: no metric given";
-    return false;
-  }
-  const Eigen::Index n = problem.metric->dimension();
-  std::ostringstream msg;
-  if (problem.q_start.size() != n || problem.q_goal.size() != n) {
-    msg << "q_start, q_goal: expected " << n << " values each, got " << problem.q_start.size()
-        << " and " << problem.q_goal.size();
-  } else if (!problem.q_start.allFinite() || !problem.q_goal.allFinite()) {
-    msg << "q_start, q_goal: expected finite values";
-  } else if (!problem.t_samples.empty() &&
-             (problem.t_samples.size() < 2 || problem.t_samples.front() != 0.0 ||
-              problem.t_samples.back() != 1.0 ||
-              !std::is_sorted(problem.t_samples.begin(), problem.t_samples.end()))) {
-    msg << "t_samples: expected at least two increasing times from 0 to 1";
-  } else {
-    return true;
-  }
-  *error = msg.str();
-  return false;
-}
-
-}  // namespace
-
 Shooting::Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator)
     : options_(options), integrator_(std::move(integrator)) {}
 
@@ -396,7 +367,7 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   const auto started = std::chrono::steady_clock::now();
   BvpResult result;
   std::string error;
-  if (!valid_problem(problem, &error) || !options_.IsValid(problem.metric->dimension(), &error)) {
+  if (!problem.IsValid(&error) || !options_.IsValid(problem.metric->dimension(), &error)) {
     result.status = SolveStatus::kInvalidInput;
     result.message = error;
     return result;

@@ -1,0 +1,45 @@
+#include "solvers/bvp_solver.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace geo {
+
+bool BvpProblem::IsValid(std::string* error) const {
+  const BvpProblem& problem = *this;
+  if (problem.metric == nullptr) {
+    *error = "problem.metric: no metric given";
+    return false;
+  }
+  const Eigen::Index n = problem.metric->dimension();
+  std::ostringstream msg;
+  const bool limited = problem.lower.size() > 0 || problem.upper.size() > 0;
+  if (problem.q_start.size() != n || problem.q_goal.size() != n) {
+    msg << "q_start, q_goal: expected " << n << " values each, got " << problem.q_start.size()
+        << " and " << problem.q_goal.size();
+  } else if (!problem.q_start.allFinite() || !problem.q_goal.allFinite()) {
+    msg << "q_start, q_goal: expected finite values";
+  } else if (!problem.t_samples.empty() &&
+             (problem.t_samples.size() < 2 || problem.t_samples.front() != 0.0 ||
+              problem.t_samples.back() != 1.0 ||
+              !std::is_sorted(problem.t_samples.begin(), problem.t_samples.end()))) {
+    msg << "t_samples: expected at least two increasing times from 0 to 1";
+  } else if (limited && (problem.lower.size() != n || problem.upper.size() != n)) {
+    msg << "lower, upper: expected " << n << " joint limits each, got " << problem.lower.size()
+        << " and " << problem.upper.size();
+  } else if (limited && !(problem.lower.array() <= problem.upper.array()).all()) {
+    msg << "lower, upper: expected lower <= upper";
+  } else if (limited && !((problem.q_start.array() >= problem.lower.array()).all() &&
+                          (problem.q_start.array() <= problem.upper.array()).all())) {
+    msg << "q_start: (" << problem.q_start.transpose() << ") is outside the joint limits";
+  } else if (limited && !((problem.q_goal.array() >= problem.lower.array()).all() &&
+                          (problem.q_goal.array() <= problem.upper.array()).all())) {
+    msg << "q_goal: (" << problem.q_goal.transpose() << ") is outside the joint limits";
+  } else {
+    return true;
+  }
+  *error = msg.str();
+  return false;
+}
+
+}  // namespace geo
