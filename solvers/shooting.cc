@@ -8,6 +8,8 @@
 
 #include <Eigen/LU>
 
+#include "metrics/christoffel.h"
+
 namespace geo {
 
 namespace {
@@ -118,6 +120,20 @@ bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
       std::ostringstream msg;
       msg << "metric singular at t = " << ode.singular_t() << ", q = ("
           << ode.singular_q().transpose() << ")";
+      message = msg.str();
+      failure = SolveStatus::kSingularMetric;
+      return false;
+    }
+    // An adaptive integrator stalls short of a singular set it cannot cross (CVODE shrinks its
+    // steps until max_steps), and RK4 overflows just past one: if the state reached is
+    // nearly singular (rcond below √singular_rcond), say so.
+    const auto q_reached = y.head(n_);
+    const double rcond = q_reached.allFinite() ? metric_rcond(*problem_.metric, q_reached) : 1.0;
+    if (rcond < std::sqrt(problem_.metric->singular_rcond())) {
+      std::ostringstream msg;
+      msg << "the metric is nearly singular where the integration stopped, t = " << r.t_reached
+          << ", q = (" << q_reached.transpose() << ") (reciprocal condition " << rcond
+          << "): " << r.message;
       message = msg.str();
       failure = SolveStatus::kSingularMetric;
       return false;
