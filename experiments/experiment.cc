@@ -48,6 +48,14 @@ Eigen::VectorXd endpoint(Params& params, const RobotModel& robot) {
   return ik.q;
 }
 
+/// The metric a config object names (`type` and its parameters), for `robot`.
+std::unique_ptr<Metric> make_metric(Params& params, const RobotModel& robot) {
+  std::unique_ptr<Metric> metric =
+      metric_registry().find(params.string("type"), params.field("type")).make(params, robot);
+  params.finish();
+  return metric;
+}
+
 /// No geodesic starts or ends where G is singular: refuse such an endpoint at `params`.
 void require_regular(const Metric& metric, const Params& params, const Eigen::VectorXd& q) {
   const double rcond = metric_rcond(metric, q);
@@ -59,21 +67,7 @@ void require_regular(const Metric& metric, const Params& params, const Eigen::Ve
   }
 }
 
-/// No plan starts or ends outside the robot's joint limits: refuse such an endpoint.
-void require_within_limits(const RobotModel& robot, const Params& params,
-                           const Eigen::VectorXd& q) {
-  const auto [lower, upper] = robot.joint_limits();
-  for (Eigen::Index i = 0; i < lower.size(); ++i) {
-    if (q[i] < lower[i] || q[i] > upper[i]) {
-      std::ostringstream msg;
-      msg << "joint " << i << " = " << q[i] << " is outside the robot's limits [" << lower[i]
-          << ", " << upper[i] << "]";
-      throw ConfigError(params.path(), msg.str());
-    }
-  }
-}
-
-/// The largest excursion of the samples beyond the joint limits (0 inside), and where.
+/// The largest excursion of the rows of `q` beyond the joint limits (0 inside), and where.
 double limit_excursion(const RobotModel& robot, const Eigen::MatrixXd& q, Eigen::Index* joint,
                        Eigen::Index* sample) {
   const auto [lower, upper] = robot.joint_limits();
@@ -89,6 +83,19 @@ double limit_excursion(const RobotModel& robot, const Eigen::MatrixXd& q, Eigen:
     }
   }
   return worst;
+}
+
+/// No plan starts or ends outside the robot's joint limits: refuse such an endpoint.
+void require_within_limits(const RobotModel& robot, const Params& params,
+                           const Eigen::VectorXd& q) {
+  Eigen::Index j = 0, row = 0;
+  if (limit_excursion(robot, q.transpose(), &j, &row) > 0.0) {
+    const auto [lower, upper] = robot.joint_limits();
+    std::ostringstream msg;
+    msg << "joint " << j << " = " << q[j] << " is outside the robot's limits [" << lower[j] << ", "
+        << upper[j] << "]";
+    throw ConfigError(params.path(), msg.str());
+  }
 }
 
 json matrix_rows(const Eigen::MatrixXd& m) {
@@ -213,10 +220,7 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   spec.repeat = run.integer("repeat", 1, 1, 100000);
   if (run.has("metric")) {
     Params metric = run.object("metric");
-    spec.metric = metric_registry()
-                      .find(metric.string("type"), metric.field("type"))
-                      .make(metric, *ex.robot);
-    metric.finish();
+    spec.metric = make_metric(metric, *ex.robot);
     require_regular(*spec.metric, metric, ex.q_start);
     require_regular(*spec.metric, metric, ex.q_goal);
   }
@@ -348,9 +352,7 @@ Experiment load_experiment(const json& config) {
   robot.finish();
 
   Params metric = top.object("metric");
-  const auto& metric_entry = metric_registry().find(metric.string("type"), metric.field("type"));
-  ex.metric = metric_entry.make(metric, *ex.robot);
-  metric.finish();
+  ex.metric = make_metric(metric, *ex.robot);
 
   Params start = top.object("start");
   ex.q_start = endpoint(start, *ex.robot);
@@ -366,8 +368,9 @@ Experiment load_experiment(const json& config) {
   if (top.has("measure_metrics")) {
     const json& list = top.raw("measure_metrics");
     if (!list.is_array())
-      throw ConfigError("measure_metrics",
-                        std::string("expected an array of metric objects, got ") + list.type_name());
+      throw ConfigError(
+          "measure_metrics",
+          std::string("expected an array of metric objects, got ") + list.type_name());
     json& filled_list = ex.config["measure_metrics"] = json::array();
     std::set<std::string> types;
     for (size_t i = 0; i < list.size(); ++i) {
@@ -377,9 +380,7 @@ Experiment load_experiment(const json& config) {
       const std::string type = m.string("type");
       if (!types.insert(type).second)
         throw ConfigError(m.field("type"), "duplicate metric \"" + type + "\"");
-      ex.measure_metrics.push_back(
-          metric_registry().find(type, m.field("type")).make(m, *ex.robot));
-      m.finish();
+      ex.measure_metrics.push_back(make_metric(m, *ex.robot));
     }
   }
   ex.samples = top.integer("samples", ex.samples, 2, 1000001);
@@ -466,13 +467,13 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   const Trajectory& traj = out.bvp.trajectory;
   // Strategies that cannot impose the joint limits (shooting, the baselines) are checked here:
   // a plan that leaves them is no plan for this robot. 1e-9 rad of slack for round-off.
-  Eigen::Index joint = 0, sample = 0;
   if (!traj.empty() && out.bvp.status == SolveStatus::kConverged) {
+    Eigen::Index joint = 0, sample = 0;
     const double excursion = limit_excursion(*ex.robot, traj.q, &joint, &sample);
     if (excursion > 1e-9) {
       std::ostringstream msg;
-      msg << "; but joint " << joint << " leaves its limits by " << excursion << " at t = "
-          << traj.t[static_cast<size_t>(sample)];
+      msg << "; but joint " << joint << " leaves its limits by " << excursion
+          << " at t = " << traj.t[static_cast<size_t>(sample)];
       out.bvp.status = SolveStatus::kLimitsViolated;
       out.bvp.message += msg.str();
     }
@@ -543,8 +544,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
             finite_or_null(*o.reference_qd_error);
       }
       for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
-      for (const auto& [key, value] : o.under_metrics)
-        run["measures"][key] = finite_or_null(value);
+      for (const auto& [key, value] : o.under_metrics) run["measures"][key] = finite_or_null(value);
       const Trajectory& t = o.bvp.trajectory;
       run["trajectory"] = {{"t", t.t},
                            {"q", matrix_rows(t.q)},

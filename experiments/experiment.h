@@ -22,10 +22,10 @@ struct RunSpec {
   std::unique_ptr<BvpSolver> solver;  ///< a BVP strategy, or a Baseline planner
   /// The run's own metric (`runs[i].metric`), or null for the experiment's.
   std::unique_ptr<Metric> metric;
-  std::string baseline;               ///< the baseline's kind; empty for a BVP strategy
-  int repeat = 1;                     ///< times the solve is timed (runtime_s is their median)
-  std::string sweep_of;               ///< the swept entry's label; empty when not swept
-  nlohmann::json sweep;               ///< this run's swept values, by short name
+  std::string baseline;  ///< the baseline's kind; empty for a BVP strategy
+  int repeat = 1;        ///< times the solve is timed (runtime_s is their median)
+  std::string sweep_of;  ///< the swept entry's label; empty when not swept
+  nlohmann::json sweep;  ///< this run's swept values, by short name
 };
 
 /// A validated experiment: every part built, every endpoint resolved to joint coordinates.

@@ -51,15 +51,11 @@ Measures compute_measures(const Metric& metric, const Trajectory& traj, const Ei
                           const Eigen::VectorXd& q_goal) {
   Measures m;
   const Eigen::Index samples = traj.q.rows();
-  const int n = metric.dimension();
   m.boundary_error = (traj.q.row(samples - 1).transpose() - q_goal).cwiseAbs().maxCoeff();
   m.straightness = straightness(task);
   Eigen::VectorXd speed2(samples), speed(samples);
-  Mat G(n, n);
   for (Eigen::Index i = 0; i < samples; ++i) {
-    const Eigen::VectorXd qi = traj.q.row(i).transpose(), qdi = traj.qd.row(i).transpose();
-    metric.tensor(qi, G);
-    speed2[i] = qdi.dot(G * qdi);
+    speed2[i] = metric.speed(traj.q.row(i).transpose(), traj.qd.row(i).transpose());
     speed[i] = std::sqrt(std::max(speed2[i], 0.0));
   }
   const double t0 = traj.t.front(), t1 = traj.t.back();

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string_view>
 
@@ -44,6 +45,13 @@ class Metric {
   /// IK(p₀ + t (p₁ − p₀)) is a closed-form reference for every solver.
   virtual bool straight_line_geodesics() const { return false; }
 
+  /// The speed q̇ᵀ G(q) q̇, constant along an exact geodesic (the solvers' accuracy check).
+  double speed(VecIn q, VecIn v) const {
+    Mat G(dimension(), dimension());
+    tensor(q, G);
+    return v.dot(G * v);
+  }
+
   /// Threshold on the reciprocal condition number of G below which G counts as singular.
   double singular_rcond() const { return singular_rcond_; }
   void set_singular_rcond(double rcond) { singular_rcond_ = rcond; }
@@ -51,6 +59,12 @@ class Metric {
  private:
   double singular_rcond_ = 1e-12;
 };
+
+/// |s − s0| / s0 for speeds s = q̇ᵀ G q̇ (|s| when s0 = 0): how far a discrete solution drifts
+/// from the constant speed of an exact geodesic.
+inline double relative_speed_change(double s, double s0) {
+  return s0 > 0.0 ? std::abs(s - s0) / s0 : std::abs(s);
+}
 
 using MetricRegistry = Registry<Metric, Params&, const RobotModel&>;
 /// Every metric, by name.

@@ -688,14 +688,12 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
   double speed_drift = 0.0;
   if (result.status == SolveStatus::kConverged && tnlp->have_solution()) {
     // The speed invariant at the nodes, relative to the start's.
-    Mat G(n, n);
     double s0 = 0.0;
     for (int k = 0; k < options_.nodes; ++k) {
       const Eigen::Map<const Eigen::VectorXd> q(x.data() + s * k, n), v(x.data() + s * k + n, n);
-      problem.metric->tensor(q, G);
-      const double speed = v.dot(G * v);
+      const double speed = problem.metric->speed(q, v);
       if (k == 0) s0 = speed;
-      speed_drift = std::max(speed_drift, s0 > 0.0 ? std::abs(speed - s0) / s0 : std::abs(speed));
+      speed_drift = std::max(speed_drift, relative_speed_change(speed, s0));
     }
     if (!(speed_drift <= options_.speed_tol)) {
       result.status = SolveStatus::kInaccurate;

@@ -21,8 +21,10 @@ GeodesicOde::GeodesicOde(const Metric& metric, Sensitivity sensitivity)
       n_(metric.dimension()),
       k_(count(sensitivity, n_)),
       dimension_(2 * n_ * (k_ + 1)),
-      identity_(Mat::Identity(n_, n_)),
-      zero_(Mat::Zero(n_, n_)) {}
+      unit_dq_(Eigen::MatrixXd::Identity(n_, 2 * n_)),
+      unit_dv_(Eigen::MatrixXd::Zero(n_, 2 * n_)) {
+  unit_dv_.rightCols(n_).setIdentity();
+}
 
 void GeodesicOde::initial_state(VecIn q0, VecIn v0, VecOut y) const {
   y.head(n_) = q0;
@@ -87,11 +89,9 @@ int GeodesicOde::base_jacobian(double t, VecIn x, MatOut jac) {
   Vec a(n_);
   jac.topLeftCorner(n_, n_).setZero();
   jac.topRightCorner(n_, n_).setIdentity();
-  // Columns of ∂a/∂q are the tangent along unit δq, of ∂a/∂v along unit δv.
-  if (!metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), identity_, zero_, a,
-                                    jac.bottomLeftCorner(n_, n_)) ||
-      !metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), zero_, identity_, a,
-                                    jac.bottomRightCorner(n_, n_)))
+  // [∂a/∂q, ∂a/∂v] in one call: the tangents along the unit δq and the unit δv.
+  if (!metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), unit_dq_, unit_dv_, a,
+                                    jac.bottomRows(n_)))
     return fail(t, x.head(n_));
   return 0;
 }

@@ -45,7 +45,9 @@ class GeodesicOde final : public OdeSystem {
   int n_;
   int k_;
   int dimension_;
-  Mat identity_, zero_;
+  /// The unit directions (δq, δv) = ([I 0], [0 I]) whose tangents are the columns of
+  /// [∂a/∂q, ∂a/∂v] (n × 2n each).
+  Eigen::MatrixXd unit_dq_, unit_dv_;
   bool singular_ = false;
   double singular_t_ = 0.0;
   Vec singular_q_;

@@ -47,11 +47,6 @@ class Sampler final : public OdeObserver {
   bool ok_ = true;
 };
 
-/// |s − s0| / s0 for speeds s = q̇ᵀ G q̇ (|s| when s0 = 0).
-double relative_change(double s, double s0) {
-  return s0 > 0.0 ? std::abs(s - s0) / s0 : std::abs(s);
-}
-
 }  // namespace
 
 ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator, int segments,
@@ -245,20 +240,16 @@ double ShootingSystem::newton_step(VecIn R, VecOut dz, double min_rcond) {
 }
 
 double ShootingSystem::speed_drift(VecIn z) const {
-  const auto speed = [&](VecIn q, VecIn v) {
-    Mat G(n_, n_);
-    problem_.metric->tensor(q, G);
-    return v.dot(G * v);
-  };
+  const Metric& metric = *problem_.metric;
   const double s0 = z.head(n_).dot(G_start_ * z.head(n_));
   double drift = 0.0;
   for (int j = 0; j < S_; ++j) {
     if (j > 0) {
       const auto x = z.segment(n_ + 2 * n_ * (j - 1), 2 * n_);
-      drift = std::max(drift, relative_change(speed(x.head(n_), x.tail(n_)), s0));
+      drift = std::max(drift, relative_speed_change(metric.speed(x.head(n_), x.tail(n_)), s0));
     }
-    drift =
-        std::max(drift, relative_change(speed(ends_.col(j).head(n_), ends_.col(j).tail(n_)), s0));
+    drift = std::max(drift, relative_speed_change(
+                                metric.speed(ends_.col(j).head(n_), ends_.col(j).tail(n_)), s0));
   }
   return drift;
 }
