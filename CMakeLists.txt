@@ -18,6 +18,21 @@ find_package(PkgConfig REQUIRED)
 # Ipopt (collocation) and SUNDIALS CVODES (the cvode integrator).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SUNDIALS 6.4 REQUIRED)
+# Pinocchio (rigid-body models: URDF parser, CRBA, ABA and their derivatives) and
+# example-robot-data (the Panda and UR5 descriptions) come from PyPI wheels in .venv/
+# (scripts/setup.sh); their prefix is what `.venv/bin/python -m cmeel cmake` prints. When
+# CMAKE_PREFIX_PATH does not name it, the project's own .venv/ is asked.
+if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+  execute_process(COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m cmeel cmake
+                  OUTPUT_VARIABLE GEO_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET RESULT_VARIABLE GEO_CMEEL_RC)
+  if(GEO_CMEEL_RC EQUAL 0 AND EXISTS "${GEO_CMEEL_PREFIX}")
+    list(APPEND CMAKE_PREFIX_PATH "${GEO_CMEEL_PREFIX}")
+  endif()
+endif()
+set(Boost_NO_WARN_NEW_VERSIONS ON)
+find_package(pinocchio 3.9 REQUIRED)
+find_package(example-robot-data REQUIRED)
 
 set(GEO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
@@ -41,7 +56,10 @@ add_dependencies(geo_core geo_version)
 target_include_directories(geo_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT)
+  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT pinocchio::pinocchio_default
+  pinocchio::pinocchio_parsers example-robot-data::example-robot-data)
+# Where the built-in robot descriptions (robots/*.json) are read from.
+target_compile_definitions(geo_core PUBLIC GEO_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
 target_compile_options(geo_core PRIVATE ${GEO_WARNINGS})
 
 add_executable(geodesic experiments/main.cc)

@@ -24,7 +24,12 @@
 
 namespace {
 
-using geo::Vec;
+/// Closed-form IK of a position (the paper arm's elbow-up branch).
+Eigen::VectorXd position_ik(const geo::RobotModel& robot, const Eigen::Vector3d& p) {
+  geo::IkTarget target;
+  target.position = p;
+  return robot.inverse_kinematics(target, Eigen::VectorXd::Zero(robot.dof())).q;
+}
 
 /// The paper's reachable reading (model.md Finding 1): arm base at the platform centroid.
 struct PaperCase {
@@ -37,8 +42,8 @@ struct PaperCase {
   Eigen::Vector3d p_start{1.1422, 0.0414, 1.4506}, p_goal{0.9327, 0.1968, 1.5304};
   Eigen::VectorXd q_start, q_goal;
   PaperCase() {
-    q_start = robot.inverse_kinematics(p_start, {}).q;
-    q_goal = robot.inverse_kinematics(p_goal, {}).q;
+    q_start = position_ik(robot, p_start);
+    q_goal = position_ik(robot, p_goal);
   }
 };
 
@@ -50,8 +55,9 @@ const PaperCase& paper() {
 void BM_AccelerationPullback(benchmark::State& state) {
   const PaperCase& c = paper();
   Eigen::VectorXd v = c.q_goal - c.q_start, a(3);
+  const auto data = c.metric.make_data();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(c.metric.acceleration(c.q_start, v, a));
+    benchmark::DoNotOptimize(c.metric.acceleration(c.q_start, v, a, *data));
     benchmark::DoNotOptimize(a.data());
   }
 }
@@ -72,8 +78,9 @@ void BM_AccelerationTangent(benchmark::State& state) {
   const PaperCase& c = paper();
   Eigen::VectorXd v = c.q_goal - c.q_start, a(3);
   Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3), da(3, 3);
+  const auto data = c.metric.make_data();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(c.metric.acceleration_tangent(c.q_start, v, dq, dv, a, da));
+    benchmark::DoNotOptimize(c.metric.acceleration_tangent(c.q_start, v, dq, dv, a, da, *data));
     benchmark::DoNotOptimize(da.data());
   }
 }

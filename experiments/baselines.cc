@@ -6,13 +6,15 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 namespace geo {
 
 namespace {
 
-constexpr std::string_view kKindNames[] = {"joint_linear", "quintic", "cartesian_line"};
+constexpr std::string_view kKindNames[] = {"joint_linear", "quintic", "cartesian_line",
+                                           "pose_line"};
 
 /// Below this reciprocal condition number of J the line's velocity J⁻¹ Δp is not trusted.
 constexpr double kJacobianRcond = 1e-12;
@@ -23,11 +25,13 @@ std::string row_text(const Eigen::VectorXd& q) {
   return out.str();
 }
 
-/// H(u, w) = Σ_kj ∂²f/∂q_k∂q_j u_k w_j; column j of dJ[k] is ∂²f/∂q_k∂q_j.
-TaskVec hessian_uw(const TaskJet& jet, const Vec& u, const Vec& w) {
-  TaskVec h = TaskVec::Zero(jet.J.rows());
-  for (Eigen::Index k = 0; k < u.size(); ++k) h += u[k] * (jet.dJ[static_cast<size_t>(k)] * w);
-  return h;
+/// The exact 1-norm reciprocal condition number of a square matrix and its LU.
+double lu_rcond(const Eigen::MatrixXd& J, const Eigen::PartialPivLU<Eigen::MatrixXd>& lu) {
+  const auto norm1 = [](const Eigen::MatrixXd& A) {
+    return A.cwiseAbs().colwise().sum().maxCoeff();
+  };
+  const double rcond = 1.0 / (norm1(J) * norm1(lu.inverse()));
+  return std::isfinite(rcond) ? rcond : 0.0;
 }
 
 CartesianLineResult failed(SolveStatus status, std::string message) {
@@ -42,7 +46,7 @@ CartesianLineResult failed(SolveStatus status, std::string message) {
 std::string_view ToString(BaselineKind kind) { return kKindNames[static_cast<int>(kind)]; }
 
 std::optional<BaselineKind> BaselineKindFromString(std::string_view name) {
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 4; ++i)
     if (kKindNames[i] == name) return static_cast<BaselineKind>(i);
   return std::nullopt;
 }
@@ -84,9 +88,9 @@ std::string branch_text(const std::map<std::string, std::string>& branch) {
 std::optional<std::map<std::string, std::string>> ik_branch_of(const RobotModel& robot,
                                                                const Eigen::VectorXd& q,
                                                                std::string* why) {
-  TaskJet jet;
-  robot.task_map().evaluate(q, jet);
-  const Eigen::VectorXd p = jet.p;
+  IkTarget target;
+  target.position = robot.frame_position(q, 0);
+  if (robot.has_orientation() && robot.dof() == 6) target.rotation = robot.frame_rotation(q, 0);
   // Every combination of the selectors' values, the first value of each first.
   std::vector<std::map<std::string, std::string>> combos{{}};
   for (const auto& [key, values] : robot.ik_branches()) {
@@ -101,7 +105,8 @@ std::optional<std::map<std::string, std::string>> ik_branch_of(const RobotModel&
   }
   std::string tried;
   for (const auto& branch : combos) {
-    const IkResult ik = robot.inverse_kinematics(p, branch);
+    target.branch = branch;
+    const IkResult ik = robot.inverse_kinematics(target, q);
     tried += (tried.empty() ? "" : "; ") + branch_text(branch) + ": ";
     if (!ik.ok) {
       tried += ik.message;
@@ -115,25 +120,37 @@ std::optional<std::map<std::string, std::string>> ik_branch_of(const RobotModel&
   return std::nullopt;
 }
 
-CartesianLineResult cartesian_line(const RobotModel& robot, const Eigen::VectorXd& q_start,
-                                   const Eigen::VectorXd& q_goal, const std::vector<double>& t) {
-  const TaskMap& task = robot.task_map();
+CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, bool pose,
+                              const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal,
+                              const std::vector<double>& t) {
   const int n = robot.dof();
-  if (task.task_dim() != n) {
+  const char* kind = pose ? "pose_line" : "cartesian_line";
+  if (pose ? !(robot.has_orientation() && n == 6) : robot.position_dim() != n) {
     std::ostringstream msg;
-    msg << "cartesian_line needs a square task map with IK; " << robot.name() << " maps " << n
-        << " joints to " << task.task_dim() << " task coordinates";
+    msg << kind << " needs "
+        << (pose ? "a 6-joint model with frame orientations"
+                 : "as many joints as position "
+                   "coordinates")
+        << "; " << robot.name() << " has " << n << " joints"
+        << (pose ? "" : " and " + std::to_string(robot.position_dim()) + " coordinates");
     return failed(SolveStatus::kInvalidInput, msg.str());
   }
   std::string why;
   const auto branch = ik_branch_of(robot, q_start, &why);
   if (!branch) return failed(SolveStatus::kInvalidInput, why);
 
-  TaskJet jet;
-  task.evaluate(q_start, jet);
-  const TaskVec p0 = jet.p;
-  task.evaluate(q_goal, jet);
-  const TaskVec dp = jet.p - p0;
+  const Eigen::VectorXd p0 = robot.frame_position(q_start, 0);
+  const Eigen::VectorXd dp = robot.frame_position(q_goal, 0) - p0;
+  // The rotation R(t) = R0 exp(t [θ]×) about the fixed axis θ / |θ|, and its world rate R0 θ.
+  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
+  Eigen::AngleAxisd turn(0.0, Eigen::Vector3d::UnitZ());
+  Eigen::VectorXd xi = dp;  // the line's constant task velocity
+  if (pose) {
+    R0 = robot.frame_rotation(q_start, 0);
+    turn = Eigen::AngleAxisd(R0.transpose() * robot.frame_rotation(q_goal, 0));
+    xi.resize(6);
+    xi << dp, R0 * (turn.angle() * turn.axis());
+  }
 
   CartesianLineResult out;
   out.branch = *branch;
@@ -141,38 +158,40 @@ CartesianLineResult cartesian_line(const RobotModel& robot, const Eigen::VectorX
   const Eigen::Index m = static_cast<Eigen::Index>(t.size());
   traj.t = t;
   for (Eigen::MatrixXd* M : {&traj.q, &traj.qd, &traj.qdd, &traj.qddd}) M->resize(m, n);
-  Vec q_prev = q_start, qd_prev(n);
-  TaskMat T;
+  Eigen::VectorXd q_prev = q_start, qd_prev(n), qdd(n), qddd(n);
+  const auto data = metric.make_data();
+  IkTarget target;
+  target.branch = *branch;
   for (Eigen::Index i = 0; i < m; ++i) {
     const double ti = t[static_cast<size_t>(i)];
     std::ostringstream at;
-    at << "cartesian line at t = " << ti << ": ";
-    const TaskVec p = p0 + ti * dp;
-    const IkResult ik = robot.inverse_kinematics(p, *branch);
+    at << (pose ? "pose line" : "cartesian line") << " at t = " << ti << ": ";
+    target.position = p0 + ti * dp;
+    if (pose) target.rotation = R0 * Eigen::AngleAxisd(ti * turn.angle(), turn.axis());
+    const IkResult ik = robot.inverse_kinematics(target, q_prev);
     if (!ik.ok) return failed(SolveStatus::kInvalidInput, at.str() + "IK fails: " + ik.message);
-    const Vec q = robot.nearest_equivalent(ik.q, q_prev);
-    task.evaluate(q, jet);
-    const double miss = (jet.p - p).cwiseAbs().maxCoeff();
-    if (!(miss <= 1e-9 * (1.0 + p.cwiseAbs().maxCoeff()))) {
+    const Eigen::VectorXd q = robot.nearest_equivalent(ik.q, q_prev);
+    const double miss = (robot.frame_position(q, 0) - target.position).cwiseAbs().maxCoeff();
+    if (!(miss <= 1e-9 * (1.0 + target.position.cwiseAbs().maxCoeff()))) {
       std::ostringstream msg;
       msg << at.str() << "IK misses the line point by " << miss;
       return failed(SolveStatus::kInvalidInput, msg.str());
     }
-    const Mat J = jet.J;
-    const Eigen::PartialPivLU<Mat> lu(J);
-    if (!(lu.rcond() >= kJacobianRcond)) {
+    const Eigen::MatrixXd J = pose ? robot.frame_twist_jacobian(q, 0) : robot.frame_jacobian(q, 0);
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
+    const double rcond = lu_rcond(J, lu);
+    if (!(rcond >= kJacobianRcond)) {
       std::ostringstream msg;
       msg << at.str() << "the task Jacobian is singular at q = " << row_text(q) << " (rcond "
-          << lu.rcond() << ")";
+          << rcond << ")";
       return failed(SolveStatus::kSingularJacobian, msg.str());
     }
-    // Differentiating f(q(t)) = p0 + t Δp: J q̇ = Δp, J q̈ + H(q̇, q̇) = 0,
-    // J q⃛ + 3 H(q̇, q̈) + T(q̇, q̇, q̇) = 0.
-    const Vec qd = lu.solve(Vec(dp));
-    const Vec qdd = -lu.solve(Vec(hessian_uw(jet, qd, qd)));
-    task.third_derivative_vv(q, qd, T);  // column k: ∂_k Σ_ij f_ij q̇_i q̇_j
-    const Vec qddd = -lu.solve(Vec(3.0 * hessian_uw(jet, qd, qdd) + T * qd));
-    if (!qd.allFinite() || !qdd.allFinite() || !qddd.allFinite())
+    // Differentiating the line: J q̇ = ξ; then the geodesic equation q̈ = a(q, q̇) and its
+    // derivative along the flow, q⃛ = ∂a/∂q q̇ + ∂a/∂q̇ q̈.
+    const Eigen::VectorXd qd = lu.solve(xi);
+    const bool regular = metric.acceleration(q, qd, qdd, *data) &&
+                         metric.acceleration_tangent(q, qd, qd, qdd, qdd, qddd, *data);
+    if (!regular || !qd.allFinite() || !qdd.allFinite() || !qddd.allFinite())
       return failed(SolveStatus::kSingularJacobian, at.str() + "non-finite derivatives");
     // A switch of IK solution between samples, or a singularity that the samples straddle,
     // shows as a step that the trapezoid rule on the velocities does not explain.
@@ -213,8 +232,10 @@ BvpResult Baseline::solve(const BvpProblem& problem) {
   const std::vector<double> t =
       problem.t_samples.empty() ? std::vector<double>{0.0, 1.0} : problem.t_samples;
   std::string what;
-  if (kind_ == BaselineKind::kCartesianLine) {
-    CartesianLineResult line = cartesian_line(robot_, problem.q_start, problem.q_goal, t);
+  if (kind_ == BaselineKind::kCartesianLine || kind_ == BaselineKind::kPoseLine) {
+    const bool pose = kind_ == BaselineKind::kPoseLine;
+    CartesianLineResult line =
+        task_line(robot_, *line_metric_, pose, problem.q_start, problem.q_goal, t);
     if (!line.ok) {
       result.status = line.failure;
       result.message = line.message;
@@ -224,7 +245,8 @@ BvpResult Baseline::solve(const BvpProblem& problem) {
       return result;
     }
     result.trajectory = std::move(line.trajectory);
-    what = "the cartesian line on IK branch " + branch_text(line.branch);
+    what = std::string(pose ? "the pose line" : "the cartesian line") + " on IK branch " +
+           branch_text(line.branch);
   } else {
     result.trajectory = interpolate_joints(kind_, problem.q_start, problem.q_goal, t);
     what = std::string(ToString(kind_)) + " interpolation";

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -8,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "metrics/metric.h"
 #include "robots/robot_model.h"
 #include "solvers/bvp_solver.h"
 
@@ -19,6 +21,7 @@ enum class BaselineKind {
   kJointLinear,  ///< "joint_linear": q0 + t (q1 − q0)
   kQuintic,  ///< "quintic": q0 + (q1 − q0) s(t), s = 10t³ − 15t⁴ + 6t⁵ (s', s'' = 0 at ends)
   kCartesianLine,  ///< "cartesian_line": IK along p(t) = p0 + t (p1 − p0) on the start's branch
+  kPoseLine,  ///< "pose_line": IK along p(t) with the rotation R(t) = R0 exp(t log(R0ᵀ R1)) (slerp)
 };
 
 std::string_view ToString(BaselineKind kind);
@@ -30,6 +33,7 @@ Trajectory interpolate_joints(BaselineKind kind, const Eigen::VectorXd& q0,
 
 /// The IK branch (one value per RobotModel::ik_branches() selector) whose solution of
 /// p(q) is q itself, up to nearest_equivalent() and 1e-9; empty with `why` set when none is.
+/// Robots with numerical IK have one branch, the empty selection.
 std::optional<std::map<std::string, std::string>> ik_branch_of(const RobotModel& robot,
                                                                const Eigen::VectorXd& q,
                                                                std::string* why);
@@ -37,7 +41,7 @@ std::optional<std::map<std::string, std::string>> ik_branch_of(const RobotModel&
 /// "elbow=up, ..." for messages.
 std::string branch_text(const std::map<std::string, std::string>& branch);
 
-/// Outcome of the Cartesian line: `trajectory` is empty unless ok.
+/// Outcome of a task line: `trajectory` is empty unless ok.
 struct CartesianLineResult {
   bool ok = false;
   SolveStatus failure = SolveStatus::kNotRun;  ///< why not ok
@@ -46,23 +50,31 @@ struct CartesianLineResult {
   Trajectory trajectory;
 };
 
-/// q(t) = IK(p0 + t (p1 − p0)), p0 = f(q_start), p1 = f(q_goal), on the IK branch of q_start,
-/// each sample moved by nearest_equivalent() to the previous one. With J square and regular,
-/// J q̇ = Δp, q̈ = −J⁻¹ H(q̇, q̇), q⃛ = −J⁻¹ (3 H(q̇, q̈) + T(q̇, q̇, q̇)), where
-/// H(u, w) = Σ_kj ∂²f/∂q_k∂q_j u_k w_j and T(u, u, u) = Σ_kij ∂³f/∂q_k∂q_i∂q_j u_k u_i u_j.
-/// For a pullback (arc-length) metric of that task map this is the geodesic (model.md §1).
-/// Fails (kInvalidInput / kSingularJacobian, with the t and the reason) where IK has no
-/// solution, J is singular, or the IK solution jumps between samples.
-CartesianLineResult cartesian_line(const RobotModel& robot, const Eigen::VectorXd& q_start,
-                                   const Eigen::VectorXd& q_goal, const std::vector<double>& t);
+/// The task-space line between q_start and q_goal through IK, at the times t, of the tip frame:
+///  - position (cartesian_line): p(t) = p0 + t Δp, p0 = p(q_start), Δp = p(q_goal) − p0, for a
+///    model with as many position coordinates as joints;
+///  - pose (pose_line): p(t) with R(t) = R0 exp(t [θ]×), θ = log(R0ᵀ R1), for a 6-joint model
+///    with frame orientations.
+/// Each sample is solved on the IK branch of q_start (closed-form models) or from the previous
+/// sample (numerical IK), and moved by nearest_equivalent() to the previous one. The task
+/// velocity is constant, ξ = Δp (and ω = R0 θ in the world), so J q̇ = ξ; the line is the
+/// geodesic of `metric` (the arc-length or pose metric of the tip: docs/theory.md §2, §4), so
+/// q̈ = a(q, q̇) is its spray and q⃛ the spray's derivative along the flow. Fails
+/// (kInvalidInput / kSingularJacobian, with the t and the reason) where IK has no solution, J is
+/// singular, or the IK solution jumps between samples.
+CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, bool pose,
+                              const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal,
+                              const std::vector<double>& t);
 
 /// A baseline planner behind the BvpSolver interface, so that the driver runs and measures it
 /// like a BVP strategy: no iterations and no right-hand sides; converged when the plan exists
 /// and ends at q_goal (within 1e-8).
 class Baseline final : public BvpSolver {
  public:
-  /// `robot` must outlive the planner.
-  Baseline(BaselineKind kind, const RobotModel& robot) : kind_(kind), robot_(robot) {}
+  /// `robot` must outlive the planner; `line_metric` is the arc-length (cartesian_line) or pose
+  /// (pose_line) metric of the robot's tip, null for the joint-space baselines.
+  Baseline(BaselineKind kind, const RobotModel& robot, std::unique_ptr<Metric> line_metric)
+      : kind_(kind), robot_(robot), line_metric_(std::move(line_metric)) {}
   std::string_view name() const override { return ToString(kind_); }
   BaselineKind kind() const { return kind_; }
   BvpResult solve(const BvpProblem& problem) override;
@@ -71,6 +83,7 @@ class Baseline final : public BvpSolver {
  private:
   BaselineKind kind_;
   const RobotModel& robot_;
+  std::unique_ptr<Metric> line_metric_;
 };
 
 /// A plan ends at the goal when max |q(1) − q_goal| is below this.

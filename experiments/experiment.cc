@@ -8,6 +8,8 @@
 #include <sstream>
 #include <tuple>
 
+#include <Eigen/Geometry>
+
 #include "core/version.h"
 #include "experiments/baselines.h"
 #include "experiments/machine.h"
@@ -20,31 +22,88 @@ namespace {
 
 using nlohmann::json;
 
-/// Resolves `start` or `goal`: {"joints": [...]} or {"position": [...], <IK branch keys>}.
-Eigen::VectorXd endpoint(Params& params, const RobotModel& robot) {
-  const bool joints = params.has("joints"), position = params.has("position");
-  if (joints == position) {
-    throw ConfigError(params.path(), joints ? "give either joints or position, not both"
-                                            : "expected joints (radians) or position");
+/// The frame a target names (`frame`, default the tip), as an index into robot.frames().
+int target_frame(Params& params, const RobotModel& robot) {
+  if (!params.has("frame")) return 0;
+  const std::string name = params.string("frame");
+  const int frame = robot.find_frame(name);
+  if (frame < 0) {
+    throw ConfigError(params.field("frame"), "unknown frame \"" + name + "\" of " +
+                                                 std::string(robot.name()) + "; expected " +
+                                                 join_alternatives(robot.frames()));
   }
-  if (joints) {
+  return frame;
+}
+
+/// The rotation of a pose target: `rpy` (roll, pitch, yaw about fixed x, y, z: R = Rz Ry Rx, as
+/// URDF) or a unit `quaternion` (x, y, z, w).
+Eigen::Matrix3d target_rotation(Params& pose) {
+  const bool rpy = pose.has("rpy"), quaternion = pose.has("quaternion");
+  if (rpy == quaternion) {
+    throw ConfigError(pose.path(), rpy ? "give either rpy or quaternion, not both"
+                                       : "expected rpy (radians) or quaternion (x, y, z, w)");
+  }
+  if (rpy) {
+    const Eigen::VectorXd a = pose.vector("rpy", 3);
+    return (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  }
+  const Eigen::VectorXd x = pose.vector("quaternion", 4);
+  if (!(std::abs(x.norm() - 1.0) <= 1e-6)) {
+    std::ostringstream msg;
+    msg << "expected a unit quaternion (x, y, z, w), got norm " << x.norm();
+    throw ConfigError(pose.field("quaternion"), msg.str());
+  }
+  return Eigen::Quaterniond(x[3], x[0], x[1], x[2]).normalized().toRotationMatrix();
+}
+
+/// Resolves `start` or `goal`: {"joints": [...]}, {"position": [...], "frame", "seed", <IK
+/// branch keys>} or {"pose": {"position", "rpy" | "quaternion"}, "frame", "seed"}. Numerical IK
+/// starts from `seed`, else from `default_seed`.
+Eigen::VectorXd endpoint(Params& params, const RobotModel& robot,
+                         const Eigen::VectorXd& default_seed) {
+  const int given =
+      int{params.has("joints")} + int{params.has("position")} + int{params.has("pose")};
+  if (given != 1) {
+    throw ConfigError(params.path(), given > 1 ? "give one of joints, position or pose"
+                                               : "expected joints (radians), position or pose");
+  }
+  if (params.has("joints")) {
     Eigen::VectorXd q = params.vector("joints", robot.dof());
     params.finish();
     return q;
   }
-  const Eigen::VectorXd p = params.vector("position", robot.task_map().task_dim());
-  std::map<std::string, std::string> branch;
+  IkTarget target;
+  target.frame = target_frame(params, robot);
+  std::string at = "position";
+  if (params.has("pose")) {
+    at = "pose";
+    if (!robot.has_orientation()) {
+      throw ConfigError(params.field("pose"),
+                        std::string(robot.name()) + " has no frame orientations: give a position");
+    }
+    Params pose = params.object("pose");
+    target.position = pose.vector("position", 3);
+    target.rotation = target_rotation(pose);
+    pose.finish();
+  } else {
+    target.position = params.vector("position", robot.position_dim());
+  }
   for (const auto& [key, values] : robot.ik_branches()) {
     const std::string value = params.string(key, values.front());
     if (std::find(values.begin(), values.end(), value) == values.end()) {
       throw ConfigError(params.field(key),
                         "unknown value \"" + value + "\"; expected " + join_alternatives(values));
     }
-    branch[key] = value;
+    target.branch[key] = value;
   }
+  const Eigen::VectorXd seed =
+      params.has("seed") ? params.vector("seed", robot.dof()) : default_seed;
   params.finish();
-  const IkResult ik = robot.inverse_kinematics(p, branch);
-  if (!ik.ok) throw ConfigError(params.field("position"), ik.message);
+  const IkResult ik = robot.inverse_kinematics(target, seed);
+  if (!ik.ok) throw ConfigError(params.field(at), ik.message);
   return ik.q;
 }
 
@@ -54,6 +113,13 @@ std::unique_ptr<Metric> make_metric(Params& params, const RobotModel& robot) {
       metric_registry().find(params.string("type"), params.field("type")).make(params, robot);
   params.finish();
   return metric;
+}
+
+/// The metric of `type` with its default parameters, for `robot`.
+std::unique_ptr<Metric> default_metric(const std::string& type, const RobotModel& robot) {
+  const json node = {{"type", type}};
+  Params params(node, "", nullptr);
+  return make_metric(params, robot);
 }
 
 /// No geodesic starts or ends where G is singular: refuse such an endpoint at `params`.
@@ -233,16 +299,32 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
     spec.baseline = baseline.string("kind");
     const std::optional<BaselineKind> kind = BaselineKindFromString(spec.baseline);
     if (!kind) {
-      throw ConfigError(baseline.field("kind"),
-                        "unknown baseline \"" + spec.baseline +
-                            "\"; expected \"joint_linear\", \"quintic\" or \"cartesian_line\"");
+      throw ConfigError(baseline.field("kind"), "unknown baseline \"" + spec.baseline +
+                                                    "\"; expected \"joint_linear\", \"quintic\", "
+                                                    "\"cartesian_line\" or \"pose_line\"");
     }
     baseline.finish();
-    if (*kind == BaselineKind::kCartesianLine &&
-        ex.robot->task_map().task_dim() != ex.robot->dof()) {
-      throw ConfigError(baseline.field("kind"), "cartesian_line needs a square task map with IK");
+    const RobotModel& robot = *ex.robot;
+    std::unique_ptr<Metric> line_metric;
+    if (*kind == BaselineKind::kCartesianLine) {
+      if (robot.position_dim() != robot.dof()) {
+        throw ConfigError(baseline.field("kind"),
+                          "cartesian_line needs as many joints as position coordinates; " +
+                              std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
+                              " joints and " + std::to_string(robot.position_dim()) +
+                              " coordinates");
+      }
+      line_metric = default_metric("arc_length", robot);
+    } else if (*kind == BaselineKind::kPoseLine) {
+      if (!robot.has_orientation() || robot.dof() != 6) {
+        throw ConfigError(baseline.field("kind"),
+                          "pose_line needs a 6-joint model with frame orientations; " +
+                              std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
+                              " joints" + (robot.has_orientation() ? "" : " and no orientations"));
+      }
+      line_metric = default_metric("pose", robot);
     }
-    spec.solver = std::make_unique<Baseline>(*kind, *ex.robot);
+    spec.solver = std::make_unique<Baseline>(*kind, robot, std::move(line_metric));
     run.finish();
     return spec;
   }
@@ -271,16 +353,19 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   return spec;
 }
 
-/// The closed-form reference (model.md §1): for metrics whose geodesics are straight task
-/// lines, the cartesian line through IK, when it exists and ends at q_goal.
+/// The closed-form reference (docs/theory.md §2, §4): for metrics whose geodesics are straight
+/// task lines, the cartesian line through IK; for the pose metric of a 6-joint arm, the pose
+/// line; when it exists and ends at q_goal.
 void find_reference(Experiment& ex) {
-  if (!ex.metric->straight_line_geodesics()) {
+  const bool straight = ex.metric->straight_line_geodesics();
+  const bool pose = ex.metric->pose_line_geodesics();
+  if (!straight && !pose) {
     ex.reference_note = "none: the " + std::string(ex.metric->name()) +
                         " metric's geodesics are not straight task-space lines";
     return;
   }
   const CartesianLineResult line =
-      cartesian_line(*ex.robot, ex.q_start, ex.q_goal, sample_times(ex.samples));
+      task_line(*ex.robot, *ex.metric, pose, ex.q_start, ex.q_goal, sample_times(ex.samples));
   if (!line.ok) {
     ex.reference_note = "none: " + line.message;
     return;
@@ -289,13 +374,16 @@ void find_reference(Experiment& ex) {
   const double miss = (end - ex.q_goal).cwiseAbs().maxCoeff();
   if (!(miss < kPlanEndTol)) {
     std::ostringstream msg;
-    msg << "none: the cartesian line on IK branch " << branch_text(line.branch) << " ends at q = ("
-        << end.transpose() << "), " << miss << " from q_goal (the goal is on another IK branch)";
+    msg << "none: the " << (pose ? "pose" : "cartesian") << " line on IK branch "
+        << branch_text(line.branch) << " ends at q = (" << end.transpose() << "), " << miss
+        << " from q_goal (the goal is on another IK branch)";
     ex.reference_note = msg.str();
     return;
   }
   ex.reference = line.trajectory;
-  ex.reference_note = "cartesian_line (closed form IK along the task segment)";
+  ex.reference_note = pose ? "pose_line (closed form IK along the position segment and the "
+                             "constant-axis rotation)"
+                           : "cartesian_line (closed form IK along the task segment)";
 }
 
 double median(std::vector<double> x) {
@@ -330,7 +418,7 @@ std::vector<double> sample_times(int samples) {
   return t;
 }
 
-Experiment load_experiment(const json& config) {
+Experiment load_experiment(const json& config, const std::string& base_dir) {
   Experiment ex;
   Params top(config, "", &ex.config);
   ex.name = top.string("name");
@@ -348,19 +436,19 @@ Experiment load_experiment(const json& config) {
 
   Params robot = top.object("robot");
   const auto& robot_entry = robot_registry().find(robot.string("model"), robot.field("model"));
-  ex.robot = robot_entry.make(robot);
+  ex.robot = robot_entry.make(robot, base_dir);
   robot.finish();
 
   Params metric = top.object("metric");
   ex.metric = make_metric(metric, *ex.robot);
 
   Params start = top.object("start");
-  ex.q_start = endpoint(start, *ex.robot);
+  ex.q_start = endpoint(start, *ex.robot, ex.robot->neutral());
   Params goal = top.object("goal");
-  ex.q_goal = endpoint(goal, *ex.robot);
+  ex.q_goal = endpoint(goal, *ex.robot, ex.q_start);
   // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
   // the start. Joint goals are used exactly as given.
-  if (goal.has("position")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
+  if (!goal.has("joints")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
   require_regular(*ex.metric, start, ex.q_start);
   require_regular(*ex.metric, goal, ex.q_goal);
   require_within_limits(*ex.robot, start, ex.q_start);
@@ -479,7 +567,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     }
   }
   if (!traj.empty()) {
-    out.task = task_points(ex.robot->task_map(), traj.q);
+    out.task = task_points(*ex.robot, 0, traj.q);
     out.measures = compute_measures(metric, traj, out.task, ex.q_goal);
     for (const auto& other : ex.measure_metrics) {
       const Measures m = compute_measures(*other, traj, out.task, ex.q_goal);

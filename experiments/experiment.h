@@ -57,7 +57,9 @@ std::vector<double> sample_times(int samples);
 /// Validates a config and builds its parts; throws ConfigError naming the field at fault
 /// (unknown names, missing or unknown fields, wrong sizes, non-finite numbers, out-of-reach
 /// positions...). Nothing is run.
-Experiment load_experiment(const nlohmann::json& config);
+/// Relative file names in the config (a URDF's `file`) are resolved against `base_dir` (the
+/// config's folder), then robots/.
+Experiment load_experiment(const nlohmann::json& config, const std::string& base_dir = "");
 
 /// What one run produced, in the result file's terms.
 struct RunOutcome {

@@ -77,7 +77,8 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
   text << in.rdbuf();
   geo::Experiment experiment;
   try {
-    experiment = geo::load_experiment(geo::parse_config(text.str(), config_path));
+    const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
+    experiment = geo::load_experiment(geo::parse_config(text.str(), config_path), base_dir);
   } catch (const geo::ConfigError& e) {
     // A problem with the document as a whole has no field path: name the file instead.
     return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());

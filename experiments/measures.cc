@@ -22,13 +22,10 @@ double integrate_samples(const Eigen::VectorXd& f, double t0, double t1) {
   return sum;
 }
 
-Eigen::MatrixXd task_points(const TaskMap& task, const Eigen::MatrixXd& q) {
-  Eigen::MatrixXd points(q.rows(), task.task_dim());
-  TaskJet jet;
+Eigen::MatrixXd task_points(const RobotModel& robot, int frame, const Eigen::MatrixXd& q) {
+  Eigen::MatrixXd points(q.rows(), robot.position_dim());
   for (Eigen::Index i = 0; i < q.rows(); ++i) {
-    const Eigen::VectorXd qi = q.row(i).transpose();
-    task.evaluate(qi, jet);
-    points.row(i) = jet.p.transpose();
+    points.row(i) = robot.frame_position(q.row(i).transpose(), frame).transpose();
   }
   return points;
 }
@@ -54,8 +51,9 @@ Measures compute_measures(const Metric& metric, const Trajectory& traj, const Ei
   m.boundary_error = (traj.q.row(samples - 1).transpose() - q_goal).cwiseAbs().maxCoeff();
   m.straightness = straightness(task);
   Eigen::VectorXd speed2(samples), speed(samples);
+  const auto data = metric.make_data();
   for (Eigen::Index i = 0; i < samples; ++i) {
-    speed2[i] = metric.speed(traj.q.row(i).transpose(), traj.qd.row(i).transpose());
+    speed2[i] = metric.speed(traj.q.row(i).transpose(), traj.qd.row(i).transpose(), *data);
     speed[i] = std::sqrt(std::max(speed2[i], 0.0));
   }
   const double t0 = traj.t.front(), t1 = traj.t.back();

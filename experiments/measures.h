@@ -22,8 +22,8 @@ struct Measures {
 /// intervals; the trapezoid rule is used for a single interval). Exact for cubics.
 double integrate_samples(const Eigen::VectorXd& values, double t0, double t1);
 
-/// Task-space points of each sample (rows), from the task map.
-Eigen::MatrixXd task_points(const TaskMap& task, const Eigen::MatrixXd& q);
+/// The positions of `frame` (rows) at each sample of q (rows).
+Eigen::MatrixXd task_points(const RobotModel& robot, int frame, const Eigen::MatrixXd& q);
 
 /// Largest distance of the rows of `points` from the segment joining the first and last row.
 double straightness(const Eigen::MatrixXd& points);

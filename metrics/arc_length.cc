@@ -9,6 +9,10 @@ namespace geo {
 
 namespace {
 
+using closed_form::TaskJet;
+using closed_form::TaskMap;
+using closed_form::TaskMat;
+
 /// The pullback geodesic spray for a task map with m outputs and n joints (pullback::Sizes).
 /// When J is square, G a = −Jᵀ h is equivalent to J a = −h, which is solved directly: its
 /// condition number is that of J, not of JᵀJ, the square of it.
@@ -74,61 +78,76 @@ struct Pullback {
   }
 };
 
-/// The pullback spray of a square 3 × 3 task map (the paper's arm) at fixed size, from the task
-/// map's fixed-size jet. With J square, G a = −Jᵀ h is J a = −h, solved with J's closed-form
-/// inverse once G's exact 1-norm rcond has passed; the tangent of every direction is then
-///   δa = −J⁻¹ (K + T) δq − 2 J⁻¹ J̇ δv,  K = [∂_0 J a, ∂_1 J a, ∂_2 J a],
+/// The pullback spray of a square N × N task map (the paper's arm, N = 3; its wheels, N = 2) at
+/// fixed size. With J square, G a = −Jᵀ h is J a = −h, solved with J's closed-form inverse once
+/// G's exact 1-norm rcond has passed; the tangent of every direction is then
+///   δa = −J⁻¹ (K + T) δq − 2 J⁻¹ J̇ δv,  K = [∂_0 J a, …, ∂_{N−1} J a],
 /// the same linear map as Pullback::tangent (δJ a = K δq), formed once for all directions.
-struct Square3 {
-  TaskJet3 jet;
-  Eigen::Matrix3d J_dot, J_inv;
-  Eigen::Vector3d v, a;
+template <int N>
+struct SquareFixed {
+  using MatN = Eigen::Matrix<double, N, N>;
+  using VecN = Eigen::Matrix<double, N, 1>;
+  MatN J, J_dot, J_inv, T;
+  std::array<MatN, N> dJ;
+  VecN v, a;
+
+  void load(const TaskJet& jet) {
+    J = jet.J;
+    for (int k = 0; k < N; ++k) dJ[k] = jet.dJ[k];
+  }
 
   bool solve(double singular_rcond) {
-    J_dot = v[0] * jet.dJ[0] + v[1] * jet.dJ[1] + v[2] * jet.dJ[2];
-    const Eigen::Vector3d h = J_dot * v;
-    const Eigen::Matrix3d G = jet.J.transpose() * jet.J;
-    const auto norm1 = [](const Eigen::Matrix3d& A) {
-      return A.cwiseAbs().colwise().sum().maxCoeff();
-    };
+    J_dot = v[0] * dJ[0];
+    for (int k = 1; k < N; ++k) J_dot += v[k] * dJ[k];
+    const VecN h = J_dot * v;
+    const MatN G = J.transpose() * J;
+    const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
     // As pullback::reciprocal_condition; a NaN counts as singular.
     const double rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
     if (!(rcond >= singular_rcond)) return false;
-    J_inv = jet.J.inverse();
+    J_inv = J.inverse();
     a.noalias() = -(J_inv * h);
     return true;
   }
 
-  /// da.col(c) for every column of (dq, dv), after solve() with jet.T loaded.
+  /// da.col(c) for every column of (dq, dv), after solve() with T loaded.
   void tangent(MatIn dq, MatIn dv, MatOut da) const {
-    Eigen::Matrix3d K;
-    for (int k = 0; k < 3; ++k) K.col(k).noalias() = jet.dJ[k] * a;
-    K += jet.T;
-    const Eigen::Matrix3d A_q = -(J_inv * K);
-    const Eigen::Matrix3d A_v = -2.0 * (J_inv * J_dot);
+    MatN K;
+    for (int k = 0; k < N; ++k) K.col(k).noalias() = dJ[k] * a;
+    K += T;
+    const MatN A_q = -(J_inv * K);
+    const MatN A_v = -2.0 * (J_inv * J_dot);
     for (Eigen::Index c = 0; c < dq.cols(); ++c) {
-      const Eigen::Vector3d dq_c = dq.col(c), dv_c = dv.col(c);
-      Eigen::Vector3d da_c = A_q * dq_c;
+      const VecN dq_c = dq.col(c), dv_c = dv.col(c);
+      VecN da_c = A_q * dq_c;
       da_c.noalias() += A_v * dv_c;
       da.col(c) = da_c;
     }
   }
 };
 
-bool square3_acceleration(const TaskMap& task, double rcond, VecIn q, VecIn v, VecOut a) {
-  Square3 p;
+template <int N>
+bool square_acceleration(const TaskMap& task, double rcond, VecIn q, VecIn v, VecOut a) {
+  SquareFixed<N> p;
+  TaskJet jet;
+  task.evaluate(q, jet);
+  p.load(jet);
   p.v = v;
-  task.evaluate_3x3(q, nullptr, p.jet);
   if (!p.solve(rcond)) return false;
   a = p.a;
   return true;
 }
 
-bool square3_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn dq, MatIn dv,
-                     VecOut a, MatOut da) {
-  Square3 p;
+template <int N>
+bool square_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn dq, MatIn dv,
+                    VecOut a, MatOut da) {
+  SquareFixed<N> p;
+  TaskJet jet;
+  TaskMat T;
+  task.evaluate_with_third(q, v, jet, T);
+  p.load(jet);
+  p.T = T;
   p.v = v;
-  task.evaluate_3x3(q, &p.v, p.jet);
   if (!p.solve(rcond)) return false;
   p.tangent(dq, dv, da);
   a = p.a;
@@ -166,12 +185,29 @@ bool pullback_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn
   return true;
 }
 
-bool is_3x3(const TaskMap& task) { return task.task_dim() == 3 && task.dof() == 3; }
-
 }  // namespace
 
+ArcLengthMetric::ArcLengthMetric(const TaskMap& task, std::string name)
+    : task_(task), name_(std::move(name)) {
+  const bool square = task.task_dim() == task.dof();
+  if (square && task.dof() == 3) {
+    spray_ = &square_acceleration<3>;
+    tangent_ = &square_tangent<3>;
+  } else if (square && task.dof() == 2) {
+    spray_ = &square_acceleration<2>;
+    tangent_ = &square_tangent<2>;
+  } else {
+    spray_ = &pullback_acceleration<Eigen::Dynamic, Eigen::Dynamic>;
+    tangent_ = &pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>;
+  }
+}
+
 std::unique_ptr<Metric> ArcLengthMetric::from_params(Params& params, const RobotModel& robot) {
-  return make(params, robot.task_map(), "arc_length");
+  if (const auto* closed = dynamic_cast<const closed_form::ClosedFormRobot*>(&robot)) {
+    return make(params, closed->task_map(), "arc_length");
+  }
+  throw ConfigError(params.field("type"),
+                    "arc_length: robot model " + std::string(robot.name()) + " is not supported");
 }
 
 std::unique_ptr<ArcLengthMetric> ArcLengthMetric::make(Params& params, const TaskMap& task,
@@ -181,32 +217,34 @@ std::unique_ptr<ArcLengthMetric> ArcLengthMetric::make(Params& params, const Tas
   return metric;
 }
 
-void ArcLengthMetric::tensor(VecIn q, MatOut G) const {
+std::unique_ptr<MetricData> ArcLengthMetric::make_data() const {
+  return std::make_unique<MetricData>(dimension());
+}
+
+void ArcLengthMetric::compute_tensor(VecIn q, MatOut G, MetricData&) const {
   TaskJet jet;
   task_.evaluate(q, jet);
   G.noalias() = jet.J.transpose() * jet.J;
 }
 
-void ArcLengthMetric::tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const {
+void ArcLengthMetric::compute_tensor_derivatives(VecIn q, MatOut G,
+                                                 std::vector<Eigen::MatrixXd>& dG,
+                                                 MetricData&) const {
   const int n = task_.dof();
   TaskJet jet;
   task_.evaluate(q, jet);
   G.setZero();
-  for (int k = 0; k < n; ++k) dG[k].setZero(n, n);
+  for (int k = 0; k < n; ++k) dG[static_cast<size_t>(k)].setZero();
   pullback::add_pullback(jet, 1.0, n, G, &dG);
 }
 
-bool ArcLengthMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
-  return is_3x3(task_) ? square3_acceleration(task_, singular_rcond(), q, v, a)
-                       : pullback_acceleration<Eigen::Dynamic, Eigen::Dynamic>(
-                             task_, singular_rcond(), q, v, a);
+bool ArcLengthMetric::compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData&) const {
+  return spray_(task_, singular_rcond(), q, v, a);
 }
 
-bool ArcLengthMetric::acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
-                                           MatOut da) const {
-  return is_3x3(task_) ? square3_tangent(task_, singular_rcond(), q, v, dq, dv, a, da)
-                       : pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>(task_, singular_rcond(),
-                                                                          q, v, dq, dv, a, da);
+bool ArcLengthMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
+                                                   MatOut da, MetricData&) const {
+  return tangent_(task_, singular_rcond(), q, v, dq, dv, a, da);
 }
 
 }  // namespace geo

@@ -8,9 +8,10 @@ namespace {
 
 /// G, ∂G and the Cholesky factor of G at q; false where G is singular (reciprocal condition
 /// number below the metric's threshold).
-bool load(const Metric& metric, VecIn q, MatArray& dG, Eigen::LLT<Mat>& llt) {
+bool load(const Metric& metric, VecIn q, std::vector<Eigen::MatrixXd>& dG,
+          Eigen::LLT<Eigen::MatrixXd>& llt) {
   const int n = metric.dimension();
-  Mat G(n, n);
+  Eigen::MatrixXd G(n, n);
   metric.tensor_derivatives(q, G, dG);
   llt.compute(G);
   return llt.info() == Eigen::Success && llt.rcond() >= metric.singular_rcond();
@@ -20,37 +21,41 @@ bool load(const Metric& metric, VecIn q, MatArray& dG, Eigen::LLT<Mat>& llt) {
 
 double metric_rcond(const Metric& metric, VecIn q) {
   const int n = metric.dimension();
-  Mat G(n, n);
+  Eigen::MatrixXd G(n, n);
   metric.tensor(q, G);
-  const Eigen::LLT<Mat> llt(G);
+  const Eigen::LLT<Eigen::MatrixXd> llt(G);
   return llt.info() == Eigen::Success ? llt.rcond() : 0.0;
 }
 
-void christoffel_first_kind(int n, const MatArray& dG, MatArray& gamma) {
-  for (int m = 0; m < n; ++m) {
-    gamma[m].resize(n, n);
-    for (int k = 0; k < n; ++k) {
-      for (int j = 0; j < n; ++j) {
-        gamma[m](k, j) = 0.5 * (dG[j](k, m) + dG[k](j, m) - dG[m](k, j));
+void christoffel_first_kind(const std::vector<Eigen::MatrixXd>& dG,
+                            std::vector<Eigen::MatrixXd>& gamma) {
+  const auto n = static_cast<Eigen::Index>(dG.size());
+  gamma.assign(dG.size(), Eigen::MatrixXd(n, n));
+  for (Eigen::Index m = 0; m < n; ++m) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        gamma[static_cast<size_t>(m)](k, j) =
+            0.5 * (dG[static_cast<size_t>(j)](k, m) + dG[static_cast<size_t>(k)](j, m) -
+                   dG[static_cast<size_t>(m)](k, j));
       }
     }
   }
 }
 
-bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma) {
+bool christoffel_second_kind(const Metric& metric, VecIn q, std::vector<Eigen::MatrixXd>& gamma) {
   const int n = metric.dimension();
-  MatArray dG;
-  Eigen::LLT<Mat> llt(n);
+  std::vector<Eigen::MatrixXd> dG;
+  Eigen::LLT<Eigen::MatrixXd> llt(n);
   if (!load(metric, q, dG, llt)) return false;
-  MatArray first;
-  christoffel_first_kind(n, dG, first);
-  for (int i = 0; i < n; ++i) gamma[i].resize(n, n);
-  Vec column(n);
+  std::vector<Eigen::MatrixXd> first;
+  christoffel_first_kind(dG, first);
+  gamma.assign(static_cast<size_t>(n), Eigen::MatrixXd(n, n));
+  Eigen::VectorXd column(n);
   for (int k = 0; k < n; ++k) {
     for (int j = 0; j < n; ++j) {
-      for (int m = 0; m < n; ++m) column[m] = first[m](k, j);
+      for (int m = 0; m < n; ++m) column[m] = first[static_cast<size_t>(m)](k, j);
       column = llt.solve(column);
-      for (int i = 0; i < n; ++i) gamma[i](k, j) = column[i];
+      for (int i = 0; i < n; ++i) gamma[static_cast<size_t>(i)](k, j) = column[i];
     }
   }
   return true;
@@ -58,13 +63,13 @@ bool christoffel_second_kind(const Metric& metric, VecIn q, MatArray& gamma) {
 
 bool christoffel_acceleration(const Metric& metric, VecIn q, VecIn v, VecOut a) {
   const int n = metric.dimension();
-  MatArray dG;
-  Eigen::LLT<Mat> llt(n);
+  std::vector<Eigen::MatrixXd> dG;
+  Eigen::LLT<Eigen::MatrixXd> llt(n);
   if (!load(metric, q, dG, llt)) return false;
-  Mat G_dot = Mat::Zero(n, n);
-  for (int k = 0; k < n; ++k) G_dot += v[k] * dG[k];
-  Vec c = G_dot * v;
-  for (int m = 0; m < n; ++m) c[m] -= 0.5 * v.dot(dG[m] * v);
+  Eigen::MatrixXd G_dot = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0; k < n; ++k) G_dot += v[k] * dG[static_cast<size_t>(k)];
+  Eigen::VectorXd c = G_dot * v;
+  for (int m = 0; m < n; ++m) c[m] -= 0.5 * v.dot(dG[static_cast<size_t>(m)] * v);
   a = -llt.solve(c);
   return true;
 }

@@ -11,6 +11,10 @@ namespace geo {
 
 namespace {
 
+using closed_form::TaskJet;
+using closed_form::TaskMat;
+using pullback::kMaxDof;
+
 using Point = KineticEnergyMetric::Point;
 
 /// The spray of G = Σᵢ mᵢ Jᵢᵀ Jᵢ and, on request, its derivatives ∂a/∂q and ∂a/∂v, for points
@@ -108,14 +112,15 @@ bool kinetic_tangent(const std::vector<Point>& points, double rcond, VecIn q, Ve
 
 }  // namespace
 
-std::string KineticEnergyMetric::mass_error(const RobotModel& robot,
+std::string KineticEnergyMetric::mass_error(const closed_form::ClosedFormRobot& robot,
                                             const Eigen::VectorXd& masses) {
   std::ostringstream msg;
-  const int count = robot.mass_point_count();
+  const auto count = static_cast<Eigen::Index>(robot.point_masses().size());
   if (count == 0) {
-    msg << "kinetic_energy needs a robot model with point masses; " << robot.name() << " has none";
+    msg << "kinetic_energy needs a robot model with point masses or inertias; " << robot.name()
+        << " has none";
   } else if (masses.size() != count) {
-    msg << "expected " << count << " masses (one per mass point of " << robot.name() << "), got "
+    msg << "expected " << count << " masses (one per point mass of " << robot.name() << "), got "
         << masses.size();
   } else if (!(masses.array() >= 0.0).all() || !masses.allFinite()) {
     msg << "expected finite masses >= 0, got (" << masses.transpose() << ")";
@@ -125,37 +130,48 @@ std::string KineticEnergyMetric::mass_error(const RobotModel& robot,
   return msg.str();
 }
 
-KineticEnergyMetric::KineticEnergyMetric(const RobotModel& robot, const Eigen::VectorXd& masses)
+KineticEnergyMetric::KineticEnergyMetric(const closed_form::ClosedFormRobot& robot,
+                                         const Eigen::VectorXd& masses)
     : n_(robot.dof()), fixed_3x3_(n_ == 3) {
   if (const std::string error = mass_error(robot, masses); !error.empty()) {
     throw std::invalid_argument(error);
   }
-  for (int i = 0; i < robot.mass_point_count(); ++i) {
-    const TaskMap& map = robot.mass_point(i);
+  const std::vector<closed_form::PointMass> points = robot.point_masses();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const closed_form::TaskMap& map = *points[i].map;
     if (map.dof() != n_) {
-      throw std::invalid_argument("mass point " + std::to_string(i) + " of " +
+      throw std::invalid_argument("point mass " + points[i].name + " of " +
                                   std::string(robot.name()) + " has " + std::to_string(map.dof()) +
                                   " joints, the robot " + std::to_string(n_));
     }
     fixed_3x3_ = fixed_3x3_ && map.task_dim() == 3;
-    if (masses[i] > 0.0) points_.push_back({&map, masses[i]});
+    const double m = masses[static_cast<Eigen::Index>(i)];
+    if (m > 0.0) points_.push_back({&map, m});
   }
 }
 
 std::unique_ptr<Metric> KineticEnergyMetric::from_params(Params& params, const RobotModel& robot) {
-  const int count = robot.mass_point_count();
-  if (count == 0) throw ConfigError(params.path(), mass_error(robot, Eigen::VectorXd()));
+  const auto* closed = dynamic_cast<const closed_form::ClosedFormRobot*>(&robot);
+  if (closed == nullptr)
+    throw ConfigError(params.field("type"), "kinetic_energy: robot model " +
+                                                std::string(robot.name()) + " is not supported");
+  const auto count = static_cast<int>(closed->point_masses().size());
+  if (count == 0) throw ConfigError(params.path(), mass_error(*closed, Eigen::VectorXd()));
   const Eigen::VectorXd masses =
       params.has("masses") ? params.vector("masses", count) : Eigen::VectorXd::Ones(count);
-  if (const std::string error = mass_error(robot, masses); !error.empty()) {
+  if (const std::string error = mass_error(*closed, masses); !error.empty()) {
     throw ConfigError(params.field("masses"), error);
   }
-  auto metric = std::make_unique<KineticEnergyMetric>(robot, masses);
+  auto metric = std::make_unique<KineticEnergyMetric>(*closed, masses);
   metric->set_singular_rcond(params.positive("singular_rcond", metric->singular_rcond()));
   return metric;
 }
 
-void KineticEnergyMetric::tensor(VecIn q, MatOut G) const {
+std::unique_ptr<MetricData> KineticEnergyMetric::make_data() const {
+  return std::make_unique<MetricData>(n_);
+}
+
+void KineticEnergyMetric::compute_tensor(VecIn q, MatOut G, MetricData&) const {
   TaskJet jet;
   G.setZero();
   for (const Point& point : points_) {
@@ -164,24 +180,26 @@ void KineticEnergyMetric::tensor(VecIn q, MatOut G) const {
   }
 }
 
-void KineticEnergyMetric::tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const {
+void KineticEnergyMetric::compute_tensor_derivatives(VecIn q, MatOut G,
+                                                     std::vector<Eigen::MatrixXd>& dG,
+                                                     MetricData&) const {
   TaskJet jet;
   G.setZero();
-  for (int k = 0; k < n_; ++k) dG[k].setZero(n_, n_);
+  for (int k = 0; k < n_; ++k) dG[static_cast<size_t>(k)].setZero();
   for (const Point& point : points_) {
     point.map->evaluate(q, jet);
     pullback::add_pullback(jet, point.mass, n_, G, &dG);
   }
 }
 
-bool KineticEnergyMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
+bool KineticEnergyMetric::compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData&) const {
   return fixed_3x3_ ? kinetic_acceleration<3, 3>(points_, singular_rcond(), q, v, a)
                     : kinetic_acceleration<Eigen::Dynamic, Eigen::Dynamic>(
                           points_, singular_rcond(), q, v, a);
 }
 
-bool KineticEnergyMetric::acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
-                                               MatOut da) const {
+bool KineticEnergyMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv,
+                                                       VecOut a, MatOut da, MetricData&) const {
   return fixed_3x3_ ? kinetic_tangent<3, 3>(points_, singular_rcond(), q, v, dq, dv, a, da)
                     : kinetic_tangent<Eigen::Dynamic, Eigen::Dynamic>(points_, singular_rcond(), q,
                                                                       v, dq, dv, a, da);

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <memory>
 #include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "core/registry.h"
 #include "core/types.h"
@@ -11,50 +14,101 @@ namespace geo {
 
 class RobotModel;
 
+/// The scratch space of a metric's evaluations (Pinocchio's Data to the metric's Model): made
+/// once by Metric::make_data() for each solver, integrator or thread, and reused by every call,
+/// so that the hot loops do not allocate. A metric never keeps state between calls anywhere
+/// else, so one metric may serve many solvers at once, each with its own data.
+class MetricData {
+ public:
+  explicit MetricData(int n) : G(n, n), Gv(n) {}
+  virtual ~MetricData() = default;
+  MetricData(const MetricData&) = delete;
+  MetricData& operator=(const MetricData&) = delete;
+
+  /// G (n × n) and G v (n), for Metric::speed(); implementations do not use them.
+  Eigen::MatrixXd G;
+  Eigen::VectorXd Gv;
+};
+
 /// A Riemannian metric G(q) on joint space and its geodesic spray.
 ///
-/// Identities every implementation satisfies (and tests check):
+/// Identities every implementation satisfies (and the conformance tests check):
 ///  - G is symmetric, and positive definite away from the metric's singular set;
-///  - tensor_derivatives() gives the exact ∂G/∂q_k;
-///  - acceleration() returns qdd = −Γ(q)(v, v), Γⁱ_kj = ½ gⁱᵐ (∂_j g_km + ∂_k g_jm − ∂_m g_kj)
-///    (eq 5, 6), equal to christoffel_acceleration() of the same metric;
-///  - acceleration_tangent() is the exact directional derivative of acceleration().
-/// Where G is singular (reciprocal condition number below singular_rcond()), the
+///  - acceleration() returns the spray a = −Γ(q)(v, v), Γⁱ_kj = ½ gⁱᵐ (∂_j g_km + ∂_k g_jm −
+///    ∂_m g_kj) (docs/theory.md eq T3), equal to christoffel_acceleration() where
+///    tensor_derivatives() is implemented;
+///  - acceleration_tangent() is the exact directional derivative of acceleration();
+///  - the speed q̇ᵀ G q̇ is constant along the flow q̈ = a(q, q̇).
+/// Where G is singular (below singular_rcond(), in the sense each metric documents), the
 /// accelerations return false and leave their outputs unspecified: nothing is inverted blindly.
+///
+/// The public methods check sizes and forward to the protected virtual ones (one place for the
+/// contract). Every method has a form taking the caller's MetricData, which does not allocate,
+/// and a convenience form that makes a MetricData for the call (for tests, measures and other
+/// one-off evaluations).
 class Metric {
  public:
   virtual ~Metric() = default;
   virtual std::string_view name() const = 0;
   virtual int dimension() const = 0;
+  /// A workspace for this metric's evaluations.
+  virtual std::unique_ptr<MetricData> make_data() const = 0;
 
   /// G(q), n × n.
-  virtual void tensor(VecIn q, MatOut G) const = 0;
-  /// G(q) and dG[k] = ∂G/∂q_k for k < n, exact.
-  virtual void tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const = 0;
-
+  void tensor(VecIn q, MatOut G, MetricData& data) const { compute_tensor(q, G, data); }
   /// Geodesic acceleration a = −Γ(q)(v, v). False where G is singular.
-  virtual bool acceleration(VecIn q, VecIn v, VecOut a) const = 0;
+  bool acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const {
+    return compute_acceleration(q, v, a, data);
+  }
   /// a as above and, for each column c of (dq, dv), the directional derivative
   /// da.col(c) = ∂a/∂q dq.col(c) + ∂a/∂v dv.col(c): the variational equations of the geodesic
   /// flow, and the exact jerk along it (dq = v, dv = a). False where G is singular.
-  virtual bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
-                                    MatOut da) const = 0;
+  bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a, MatOut da,
+                            MetricData& data) const {
+    return compute_acceleration_tangent(q, v, dq, dv, a, da, data);
+  }
+  /// Whether tensor_derivatives() is implemented: the Christoffel-symbol reference route
+  /// (metrics/christoffel.h) and its tests need it; no solver does.
+  virtual bool has_tensor_derivatives() const { return false; }
+  /// G(q) and dG[k] = ∂G/∂q_k, exact; dG must hold n matrices of n × n. Throws
+  /// std::logic_error when !has_tensor_derivatives().
+  void tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
+                          MetricData& data) const;
 
-  /// True for pullbacks of a Euclidean task metric through a square task map (arc length):
-  /// their geodesics are straight task-space lines at constant speed, so q(t) =
-  /// IK(p₀ + t (p₁ − p₀)) is a closed-form reference for every solver.
-  virtual bool straight_line_geodesics() const { return false; }
+  /// The same, each with a workspace of its own (allocates).
+  void tensor(VecIn q, MatOut G) const;
+  bool acceleration(VecIn q, VecIn v, VecOut a) const;
+  bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a, MatOut da) const;
+  /// Sizes dG to n matrices of n × n.
+  void tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG) const;
 
   /// The speed q̇ᵀ G(q) q̇, constant along an exact geodesic (the solvers' accuracy check).
-  double speed(VecIn q, VecIn v) const {
-    Mat G(dimension(), dimension());
-    tensor(q, G);
-    return v.dot(G * v);
-  }
+  double speed(VecIn q, VecIn v, MetricData& data) const;
+  double speed(VecIn q, VecIn v) const;
+
+  /// True for pullbacks of a Euclidean task metric through a square task map (arc length with
+  /// as many task coordinates as joints): their geodesics are straight task-space lines at
+  /// constant speed, so q(t) = IK(p₀ + t (p₁ − p₀)) is a closed-form reference for every solver.
+  virtual bool straight_line_geodesics() const { return false; }
+  /// True for the pose metric on a non-redundant 6-joint arm: its geodesics are the straight
+  /// position line with the constant-axis rotation between the end orientations (slerp), at
+  /// constant speed — the closed-form reference of that metric (docs/theory.md §4).
+  virtual bool pose_line_geodesics() const { return false; }
+  /// The frame whose motion the metric measures (pullback metrics), or −1.
+  virtual int frame() const { return -1; }
 
   /// Threshold on the reciprocal condition number of G below which G counts as singular.
   double singular_rcond() const { return singular_rcond_; }
   void set_singular_rcond(double rcond) { singular_rcond_ = rcond; }
+
+ protected:
+  virtual void compute_tensor(VecIn q, MatOut G, MetricData& data) const = 0;
+  virtual bool compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const = 0;
+  virtual bool compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
+                                            MatOut da, MetricData& data) const = 0;
+  /// Only called when has_tensor_derivatives(); dG is sized.
+  virtual void compute_tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
+                                          MetricData& data) const;
 
  private:
   double singular_rcond_ = 1e-12;

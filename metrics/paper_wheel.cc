@@ -54,20 +54,26 @@ bool PaperWheelMetric::regular(double phi) const {
   return std::isfinite(phi) && phi > 0.0 && singular_rcond() <= 1.0;
 }
 
-void PaperWheelMetric::tensor(VecIn q, MatOut G) const {
+std::unique_ptr<MetricData> PaperWheelMetric::make_data() const {
+  return std::make_unique<MetricData>(2);
+}
+
+void PaperWheelMetric::compute_tensor(VecIn q, MatOut G, MetricData&) const {
   const Conformal m(q, r_, b_);
   G.setIdentity();
   G *= m.phi;
 }
 
-void PaperWheelMetric::tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const {
+void PaperWheelMetric::compute_tensor_derivatives(VecIn q, MatOut G,
+                                                  std::vector<Eigen::MatrixXd>& dG,
+                                                  MetricData&) const {
   const Conformal m(q, r_, b_);
   G.setIdentity();
   G *= m.phi;
-  for (int k = 0; k < 2; ++k) dG[k] = m.dphi * Mat::Identity(2, 2);
+  for (Eigen::MatrixXd& dG_k : dG) dG_k = m.dphi * Eigen::Matrix2d::Identity();
 }
 
-bool PaperWheelMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
+bool PaperWheelMetric::compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData&) const {
   const Conformal m(q, r_, b_);
   if (!regular(m.phi)) return false;
   const double wv = v[0] + v[1], vv = v.squaredNorm(), lambda = m.lambda();
@@ -76,8 +82,8 @@ bool PaperWheelMetric::acceleration(VecIn q, VecIn v, VecOut a) const {
   return true;
 }
 
-bool PaperWheelMetric::acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
-                                            MatOut da) const {
+bool PaperWheelMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
+                                                    MatOut da, MetricData&) const {
   const Conformal m(q, r_, b_);
   if (!regular(m.phi)) return false;
   const double wv = v[0] + v[1], vv = v.squaredNorm();

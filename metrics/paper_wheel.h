@@ -24,14 +24,19 @@ class PaperWheelMetric final : public Metric {
 
   std::string_view name() const override { return "paper_wheel"; }
   int dimension() const override { return 2; }
-  void tensor(VecIn q, MatOut G) const override;
+  std::unique_ptr<MetricData> make_data() const override;
+  bool has_tensor_derivatives() const override { return true; }
+
+ protected:
+  void compute_tensor(VecIn q, MatOut G, MetricData& data) const override;
   /// ∂G/∂θr = ∂G/∂θl = φ'(s) I.
-  void tensor_derivatives(VecIn q, MatOut G, MatArray& dG) const override;
-  bool acceleration(VecIn q, VecIn v, VecOut a) const override;
+  void compute_tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
+                                  MetricData& data) const override;
+  bool compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const override;
   /// With λ' = c (1 − c s²) / (1 + c s²)²,
   ///   δa = λ' (w·δq)(|v|² w − 2 (w·v) v) + 2 λ ((v·δv) w − (w·δv) v − (w·v) δv).
-  bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
-                            MatOut da) const override;
+  bool compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a, MatOut da,
+                                    MetricData& data) const override;
 
  private:
   /// G = φ I has reciprocal condition number 1: regular unless the threshold exceeds 1 or φ

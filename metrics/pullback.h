@@ -1,17 +1,22 @@
-// Pieces shared by the metrics that pull back Euclidean task metrics through task maps,
-// G = Σᵢ wᵢ Jᵢᵀ Jᵢ (arc length: one map; kinetic energy: one map per point mass). Internal to
-// metrics/.
+// Pieces shared by the closed-form metrics that pull back Euclidean task metrics through the
+// closed-form task maps of robots/closed_form.h, G = Σᵢ wᵢ Jᵢᵀ Jᵢ (arc length: one map; kinetic
+// energy: one map per point mass). Internal to metrics/.
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "core/types.h"
-#include "robots/robot_model.h"
+#include "robots/closed_form.h"
 
 namespace geo::pullback {
+
+using closed_form::kMaxDof;
+using closed_form::kMaxTask;
+using closed_form::TaskJet;
 
 constexpr int bound(int size, int max) { return size == Eigen::Dynamic ? max : size; }
 
@@ -66,12 +71,13 @@ struct VelocityJet {
 
 /// G += w Jᵀ J and, when dG is given, dG[k] += w ∂_k(Jᵀ J) = w ((∂_k J)ᵀ J + Jᵀ ∂_k J), exact
 /// from the task map's second derivatives. G and dG[k < n] must be sized n × n.
-inline void add_pullback(const TaskJet& jet, double w, int n, MatOut G, MatArray* dG) {
+inline void add_pullback(const TaskJet& jet, double w, int n, MatOut G,
+                         std::vector<Eigen::MatrixXd>* dG) {
   G.noalias() += w * (jet.J.transpose() * jet.J);
   if (dG == nullptr) return;
   for (int k = 0; k < n; ++k) {
-    const Mat term = w * (jet.dJ[k].transpose() * jet.J);
-    (*dG)[k] += term + term.transpose();
+    const closed_form::Mat term = w * (jet.dJ[k].transpose() * jet.J);
+    (*dG)[static_cast<size_t>(k)] += term + term.transpose();
   }
 }
 

@@ -34,7 +34,8 @@ Eigen::VectorXd cumulative_integral(const Eigen::VectorXd& g, double h) {
 
 }  // namespace
 
-std::unique_ptr<RobotModel> DifferentialDrive::from_params(Params& params) {
+std::unique_ptr<RobotModel> DifferentialDrive::from_params(Params& params,
+                                                           const std::string& /*base_dir*/) {
   DifferentialDriveParams p;
   p.r = params.positive("r", p.r);
   p.b = params.positive("b", p.b);
@@ -82,10 +83,14 @@ std::map<std::string, std::vector<std::string>> DifferentialDrive::ik_branches()
   return {{"direction", {"forward", "backward"}}};
 }
 
-IkResult DifferentialDrive::inverse_kinematics(
-    VecIn position, const std::map<std::string, std::string>& branch) const {
+IkResult DifferentialDrive::inverse_kinematics(const IkTarget& target, VecIn /*seed*/) const {
   IkResult out;
-  const double X = position[0], Y = position[1];
+  if (target.rotation) {
+    out.message = "differential_drive places the platform point (X, Y) only: no pose targets";
+    return out;
+  }
+  const std::map<std::string, std::string>& branch = target.branch;
+  const double X = target.position[0], Y = target.position[1];
   const double rho = std::hypot(X, Y);
   if (!(rho > 0.0)) {
     std::ostringstream msg;
@@ -105,13 +110,14 @@ IkResult DifferentialDrive::inverse_kinematics(
   out.q.resize(2);
   out.q << 0.5 * (s + d), 0.5 * (s - d);
   out.ok = true;
+  out.residual = (frame_position(out.q, 0) - target.position).norm();
   return out;
 }
 
-Vec DifferentialDrive::nearest_equivalent(VecIn q, VecIn reference) const {
+Eigen::VectorXd DifferentialDrive::nearest_equivalent(VecIn q, VecIn reference) const {
   const double period = 2.0 * std::numbers::pi * params_.b / params_.r;  // of θr − θl
   const double k = std::round(((q[0] - q[1]) - (reference[0] - reference[1])) / period);
-  Vec out = q;
+  Eigen::VectorXd out = q;
   out[0] -= 0.5 * k * period;
   out[1] += 0.5 * k * period;
   return out;

@@ -35,22 +35,23 @@ PaperMobile3r::PaperMobile3r(const PaperMobile3rParams& params)
     : params_(params),
       link1_end_(params, 0.0, 0.0),
       elbow_(params, params.l2, 0.0),
-      end_effector_(params, params.l2, params.l3) {}
-
-const TaskMap& PaperMobile3r::mass_point(int i) const {
-  switch (i) {
-    case 0:
-      return link1_end_;
-    case 1:
-      return elbow_;
-    case 2:
-      return *this;
-    default:
-      return RobotModel::mass_point(i);
+      end_effector_(params, params.l2, params.l3) {
+  for (int i = 0; i < 3; ++i) {
+    JointInfo joint{"theta" + std::to_string(i + 1)};
+    if (params.lower.size() == 3) {
+      joint.lower = params.lower[i];
+      joint.upper = params.upper[i];
+    }
+    joints_.push_back(joint);
   }
 }
 
-std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params) {
+std::vector<closed_form::PointMass> PaperMobile3r::point_masses() const {
+  return {{&link1_end_, "link1_end"}, {&elbow_, "elbow"}, {&end_effector_, "end_effector"}};
+}
+
+std::unique_ptr<RobotModel> PaperMobile3r::from_params(Params& params,
+                                                       const std::string& /*base_dir*/) {
   PaperMobile3rParams p;
   p.d = params.number("d", p.d);
   p.h = params.number("h", p.h);
@@ -89,6 +90,10 @@ void PaperArmPoint::to_world(TaskMat& M) const {
 }
 
 void PaperArmPoint::evaluate(VecIn q, TaskJet& jet) const { fill_jet(Trig(q), jet); }
+
+Eigen::Vector3d PaperArmPoint::position(VecIn q) const {
+  return shoulder_ + world_R_platform_ * partial(Trig(q), 0, 0, 0);
+}
 
 void PaperArmPoint::third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const {
   fill_third(Trig(q), v, T);
@@ -153,31 +158,25 @@ void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
   to_world(T);
 }
 
-void PaperArmPoint::evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const {
-  const Trig t(q);
-  platform_jet(t, jet.J, jet.dJ);
-  if (v != nullptr) jet.T = platform_third(t, (*v)[0], (*v)[1], (*v)[2]);
-  if (rotated_) {
-    jet.J = world_R_platform_ * jet.J;
-    for (Eigen::Matrix3d& M : jet.dJ) M = world_R_platform_ * M;
-    if (v != nullptr) jet.T = world_R_platform_ * jet.T;
-  }
-}
-
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {
   return {{"elbow", {"up", "down"}}};
 }
 
-Vec PaperMobile3r::nearest_equivalent(VecIn q, VecIn reference) const {
+Eigen::VectorXd PaperMobile3r::nearest_equivalent(VecIn q, VecIn reference) const {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  Vec out = q;
+  Eigen::VectorXd out = q;
   for (int i = 0; i < 2; ++i) out[i] -= kTwoPi * std::round((q[i] - reference[i]) / kTwoPi);
   return out;
 }
 
-IkResult PaperMobile3r::inverse_kinematics(VecIn position,
-                                           const std::map<std::string, std::string>& branch) const {
+IkResult PaperMobile3r::inverse_kinematics(const IkTarget& target, VecIn /*seed*/) const {
   IkResult out;
+  if (target.rotation) {
+    out.message = "paper_mobile_3r positions its end effector only (3 joints): no pose targets";
+    return out;
+  }
+  const Eigen::VectorXd& position = target.position;
+  const std::map<std::string, std::string>& branch = target.branch;
   const double l2 = params_.l2, l3 = params_.l3;
   const Eigen::Vector3d p = position.head<3>();
   const Eigen::Vector3d s = shoulder();
@@ -209,6 +208,7 @@ IkResult PaperMobile3r::inverse_kinematics(VecIn position,
   out.q.resize(3);
   out.q << std::atan2(a.y(), a.x()), q2, q3;
   out.ok = true;
+  out.residual = (end_effector_.position(out.q) - p).norm();
   return out;
 }
 

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "robots/robot_model.h"
+#include "robots/closed_form.h"
 
 namespace geo {
 
@@ -25,8 +25,11 @@ struct PaperMobile3rParams {
 /// A point of the arm: eq (17) for link lengths (l2, l3), in the world frame of the platform pose,
 /// with exact derivatives. The end effector takes the arm's (l2, l3), the elbow (l2, 0) and
 /// link 1's end (0, 0): it lies on the waist axis at the shoulder, a constant map.
-class PaperArmPoint final : public TaskMap {
+class PaperArmPoint final : public closed_form::TaskMap {
  public:
+  using TaskJet = closed_form::TaskJet;
+  using TaskMat = closed_form::TaskMat;
+
   /// Takes the platform pose and arm offset from `params`, the link lengths from l2, l3.
   PaperArmPoint(const PaperMobile3rParams& params, double l2, double l3);
 
@@ -34,12 +37,14 @@ class PaperArmPoint final : public TaskMap {
   const Eigen::Vector3d& shoulder() const { return shoulder_; }
   const Eigen::Matrix3d& world_R_platform() const { return world_R_platform_; }
 
+  /// The point's world position, eq (17).
+  Eigen::Vector3d position(VecIn q) const;
+
   int dof() const override { return 3; }
   int task_dim() const override { return 3; }
   void evaluate(VecIn q, TaskJet& jet) const override;
   void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override;
   void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override;
-  void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const override;
 
  private:
   struct Trig;
@@ -60,11 +65,11 @@ class PaperArmPoint final : public TaskMap {
   bool rotated_;  // φ ≠ 0: platform-frame derivatives need rotating
 };
 
-class PaperMobile3r final : public RobotModel, public TaskMap {
+class PaperMobile3r final : public closed_form::ClosedFormRobot {
  public:
   explicit PaperMobile3r(const PaperMobile3rParams& params);
-  /// Reads d, h, l2, l3 (positive), x, y, z, phi from a config's `robot` object.
-  static std::unique_ptr<RobotModel> from_params(Params& params);
+  /// Reads d, h, l2, l3 (positive), x, y, z, phi, lower, upper from a config's `robot` object.
+  static std::unique_ptr<RobotModel> from_params(Params& params, const std::string& base_dir);
 
   const PaperMobile3rParams& params() const { return params_; }
   /// The shoulder (joint 2 axis) in world coordinates, the centre of the reachable shell.
@@ -72,40 +77,27 @@ class PaperMobile3r final : public RobotModel, public TaskMap {
 
   // RobotModel
   std::string_view name() const override { return "paper_mobile_3r"; }
-  int dof() const override { return 3; }
-  const TaskMap& task_map() const override { return *this; }
+  const std::vector<JointInfo>& joints() const override { return joints_; }
+  /// One frame, "end_effector".
+  const std::vector<std::string>& frames() const override { return frames_; }
   std::map<std::string, std::vector<std::string>> ik_branches() const override;
-  /// Closed-form IK; "up" is θ3 > 0, "down" θ3 < 0; θ1 faces the target (l2 c2 + l3 c23 > 0).
-  IkResult inverse_kinematics(VecIn position,
-                              const std::map<std::string, std::string>& branch) const override;
+  /// Closed-form IK of a position target; "up" is θ3 > 0, "down" θ3 < 0; θ1 faces the target
+  /// (l2 c2 + l3 c23 > 0). The seed is not used.
+  IkResult inverse_kinematics(const IkTarget& target, VecIn seed) const override;
   /// Moves θ1 and θ2 by multiples of 2π towards the reference; θ3 keeps the sign of its branch.
-  Vec nearest_equivalent(VecIn q, VecIn reference) const override;
-  /// The `lower`/`upper` parameters (the paper gives none).
-  std::pair<Eigen::VectorXd, Eigen::VectorXd> joint_limits() const override {
-    return {params_.lower, params_.upper};
-  }
+  Eigen::VectorXd nearest_equivalent(VecIn q, VecIn reference) const override;
 
-  /// Paper assumption (e), masses at the link end points: 0 is link 1's end (on the waist axis,
-  /// at the shoulder: its Jacobian is zero), 1 the elbow, 2 the end effector (this task map).
-  int mass_point_count() const override { return 3; }
-  const TaskMap& mass_point(int i) const override;
-
-  // TaskMap: the end-effector position.
-  int task_dim() const override { return 3; }
-  void evaluate(VecIn q, TaskJet& jet) const override { end_effector_.evaluate(q, jet); }
-  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override {
-    end_effector_.third_derivative_vv(q, v, T);
-  }
-  void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const override {
-    end_effector_.evaluate_with_third(q, v, jet, T);
-  }
-  void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const override {
-    end_effector_.evaluate_3x3(q, v, jet);
-  }
+  // ClosedFormRobot: the end effector (eq 17), and the point masses of assumption (e) at the
+  // link end points: link 1's end (on the waist axis, at the shoulder: its Jacobian is zero), the
+  // elbow and the end effector.
+  const closed_form::TaskMap& task_map() const override { return end_effector_; }
+  std::vector<closed_form::PointMass> point_masses() const override;
 
  private:
   PaperMobile3rParams params_;
   PaperArmPoint link1_end_, elbow_, end_effector_;
+  std::vector<JointInfo> joints_;
+  std::vector<std::string> frames_{"end_effector"};
 };
 
 }  // namespace geo

@@ -7,11 +7,6 @@
 
 namespace geo {
 
-const TaskMap& RobotModel::mass_point(int i) const {
-  throw std::out_of_range("robot model " + std::string(name()) + " has no mass point " +
-                          std::to_string(i));
-}
-
 const RobotRegistry& robot_registry() {
   static const RobotRegistry registry("robot model",
                                       {

@@ -1,8 +1,8 @@
 #pragma once
 
-#include <array>
+#include <limits>
 #include <map>
-#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -15,86 +15,91 @@
 
 namespace geo {
 
-/// Derivatives of a task map f: Rⁿ → Rᵐ (end-effector position, platform position) at q.
-struct TaskJet {
-  TaskVec p;        ///< f(q)
-  TaskMat J;        ///< ∂f/∂q, m × n
-  TaskMatArray dJ;  ///< dJ[k] = ∂J/∂q_k; column j of dJ[k] is ∂²f/∂q_k∂q_j = column k of dJ[j]
+class MultibodyRobot;
+
+enum class JointType { kRevolute, kPrismatic };
+std::string_view ToString(JointType type);
+
+/// One joint coordinate of a model.
+struct JointInfo {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  /// Position limits (rad or m); infinite where the joint is unbounded (a continuous joint).
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  /// Largest speed (rad/s or m/s); infinite where the model gives none.
+  double velocity_limit = std::numeric_limits<double>::infinity();
 };
 
-/// The derivatives of a square 3 × 3 task map at fixed size, for the pullback kernels: J, dJ[k]
-/// as in TaskJet and, when asked for, T as in TaskMap::third_derivative_vv().
-struct TaskJet3 {
-  Eigen::Matrix3d J, T;
-  std::array<Eigen::Matrix3d, 3> dJ;
+/// A target of inverse kinematics: the position of a frame, or its pose.
+struct IkTarget {
+  int frame = 0;             ///< index into RobotModel::frames()
+  Eigen::VectorXd position;  ///< RobotModel::position_dim() values
+  /// world_R_frame, for a pose target; none for a position target.
+  std::optional<Eigen::Matrix3d> rotation;
+  /// Branch selectors of models with closed-form IK (RobotModel::ik_branches()).
+  std::map<std::string, std::string> branch;
 };
 
-/// A smooth map from joint coordinates to a task space. Pullback metrics (G = JᵀJ) are built
-/// from it, and the measures use it for straightness. Implementations give exact derivatives.
-class TaskMap {
- public:
-  virtual ~TaskMap() = default;
-  virtual int dof() const = 0;
-  virtual int task_dim() const = 0;
-  /// f, J and ∂J/∂q at q.
-  virtual void evaluate(VecIn q, TaskJet& jet) const = 0;
-  /// Third derivative contracted twice with v: column k of T is ∂_k Σ_ij (∂²f/∂q_i∂q_j) v_i v_j.
-  /// The variational equations of pullback geodesics need it.
-  virtual void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const = 0;
-  /// evaluate() and third_derivative_vv() together; models override it to share work.
-  virtual void evaluate_with_third(VecIn q, VecIn v, TaskJet& jet, TaskMat& T) const {
-    evaluate(q, jet);
-    third_derivative_vv(q, v, T);
-  }
-  /// For dof() == task_dim() == 3: J, dJ and, if `v` is not null, T(v) at fixed size. The
-  /// default copies them from evaluate() and third_derivative_vv(); models override it to skip
-  /// the dynamic-size jet.
-  virtual void evaluate_3x3(VecIn q, const Eigen::Vector3d* v, TaskJet3& jet) const {
-    TaskJet dynamic;
-    evaluate(q, dynamic);
-    jet.J = dynamic.J;
-    for (int k = 0; k < 3; ++k) jet.dJ[k] = dynamic.dJ[k];
-    if (v != nullptr) {
-      TaskMat T;
-      third_derivative_vv(q, *v, T);
-      jet.T = T;
-    }
-  }
-};
-
-/// Outcome of inverse kinematics; `message` explains a failure (e.g. distance and reach).
+/// Outcome of inverse kinematics; `message` explains a failure (the residual reached, or the
+/// distance and the reach).
 struct IkResult {
   bool ok = false;
-  Vec q;
+  Eigen::VectorXd q;
+  double residual = std::numeric_limits<double>::infinity();  ///< m (position), rad (rotation)
   std::string message;
 };
 
-/// A kinematic model: its joint space and the task map its metrics pull back.
+/// A robot's joint space and the kinematics its metrics, endpoints and measures use: joints with
+/// their limits, named frames with their world positions (and orientations), and inverse
+/// kinematics. Models are immutable after construction and may be shared between threads.
+///
+/// Two kinds implement it: multibody models on Pinocchio (URDF, DH tables, generated chains;
+/// multibody() is not null and every metric works on them), and the paper's hand-derived
+/// closed-form models (robots/closed_form.h), kept as independent oracles.
 class RobotModel {
  public:
   virtual ~RobotModel() = default;
   virtual std::string_view name() const = 0;
-  virtual int dof() const = 0;
-  /// The task point reported in results and used by pullback metrics (end effector here).
-  virtual const TaskMap& task_map() const = 0;
-  /// Names of the IK branch selectors a position target may carry, with their allowed values
-  /// (`{"elbow": {"up", "down"}}`); the first value is the default.
-  virtual std::map<std::string, std::vector<std::string>> ik_branches() const = 0;
-  /// Joint coordinates putting the task point at `position` on the selected branch.
-  virtual IkResult inverse_kinematics(VecIn position,
-                                      const std::map<std::string, std::string>& branch) const = 0;
+  int dof() const { return static_cast<int>(joints().size()); }
+  virtual const std::vector<JointInfo>& joints() const = 0;
+
+  /// Names of the frames the model reports; index 0 is the tip, the default frame of pullback
+  /// metrics, task-space endpoints and measures.
+  virtual const std::vector<std::string>& frames() const = 0;
+  /// The index of frame `name`, or −1.
+  int find_frame(std::string_view name) const;
+  /// Coordinates of a frame position: 3, or 2 for a planar platform.
+  virtual int position_dim() const { return 3; }
+  /// The world position of `frame` at q (position_dim() values).
+  virtual Eigen::VectorXd frame_position(VecIn q, int frame) const = 0;
+  /// ∂ frame_position / ∂q, position_dim() × dof().
+  virtual Eigen::MatrixXd frame_jacobian(VecIn q, int frame) const = 0;
+  /// Whether frames have orientations (pose targets, the pose metric); the closed-form point
+  /// models have none.
+  virtual bool has_orientation() const { return false; }
+  /// world_R_frame at q. Throws std::logic_error when !has_orientation().
+  virtual Eigen::Matrix3d frame_rotation(VecIn q, int frame) const;
+  /// The frame's Jacobian in world-aligned axes at its origin, 6 × dof(): rows 0–2 map q̇ to the
+  /// velocity of the origin, rows 3–5 to the angular velocity. Throws std::logic_error when
+  /// !has_orientation().
+  virtual Eigen::MatrixXd frame_twist_jacobian(VecIn q, int frame) const;
+
+  /// Names of the IK branch selectors a target may carry, with their allowed values
+  /// (`{"elbow": {"up", "down"}}`, the first is the default); empty for numerical IK.
+  virtual std::map<std::string, std::vector<std::string>> ik_branches() const { return {}; }
+  /// Joint coordinates placing the target's frame at its position (and orientation), within
+  /// the joint limits. Closed-form models take the branch; numerical IK starts from `seed`.
+  virtual IkResult inverse_kinematics(const IkTarget& target, VecIn seed) const = 0;
+  /// A configuration inside the limits to start numerical IK from when no seed is given.
+  Eigen::VectorXd neutral() const;
   /// The coordinates of the same pose as q nearest to `reference`: revolute angles moved by
-  /// multiples of 2π. IK goals go through it, so that a plan between two IK solutions does not
-  /// sweep a joint the long way round. The default changes nothing.
-  virtual Vec nearest_equivalent(VecIn q, VecIn /*reference*/) const { return q; }
+  /// multiples of 2π, within the limits. IK goals go through it, so that a plan between two IK
+  /// solutions does not sweep a joint the long way round.
+  virtual Eigen::VectorXd nearest_equivalent(VecIn q, VecIn reference) const;
 
-  /// Joint limits (lower, upper), or empty vectors when the model has none.
-  virtual std::pair<Eigen::VectorXd, Eigen::VectorXd> joint_limits() const { return {}; }
-
-  /// Point masses of the model (paper assumption e): mass_point(i) is the map from q to the
-  /// position of point i. The kinetic-energy metric is Σ mᵢ Jᵢᵀ Jᵢ over them.
-  virtual int mass_point_count() const { return 0; }
-  virtual const TaskMap& mass_point(int i) const;
+  /// Joint limits (lower, upper) from joints(), or empty vectors when every joint is unbounded.
+  std::pair<Eigen::VectorXd, Eigen::VectorXd> joint_limits() const;
 
   /// Model-specific figures about a planned trajectory (q and q̇ at equally spaced t on
   /// [0, 1]), by name, for the result's `measures` (e.g. where the real nonholonomic platform
@@ -103,9 +108,14 @@ class RobotModel {
                                                           const Eigen::MatrixXd& /*qd*/) const {
     return {};
   }
+
+  /// The Pinocchio model behind a multibody robot; null for the closed-form models.
+  virtual const MultibodyRobot* multibody() const { return nullptr; }
 };
 
-using RobotRegistry = Registry<RobotModel, Params&>;
+/// Factories receive the `robot` object of a config and the folder that relative file names
+/// (a URDF's `file`) are resolved against.
+using RobotRegistry = Registry<RobotModel, Params&, const std::string&>;
 /// Every robot model, by name.
 const RobotRegistry& robot_registry();
 

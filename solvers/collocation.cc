@@ -32,10 +32,29 @@ CollocationTranscription::CollocationTranscription(const Metric& metric, int nod
       x_(2 * n_, nodes_),
       z_(static_cast<size_t>(4 * n_)),
       hess_block_(4 * n_, 4 * n_),
+      data_(metric.make_data()),
+      a_(n_),
+      xm_(2 * n_),
+      Bk_(2 * n_, 2 * n_),
+      Bk1_(2 * n_, 2 * n_),
+      interval_(2 * n_),
       singular_q_(n_) {
   dq_.leftCols(n_).setIdentity();
   dv_.rightCols(n_).setIdentity();
 }
+
+CollocationTranscription::Interval::Interval(int s)
+    : fk(s),
+      fk1(s),
+      fm(Eigen::VectorXd::Zero(s)),
+      xm(s),
+      g_plus(2 * s),
+      g_minus(2 * s),
+      Fk(s, s),
+      Fk1(s, s),
+      Fm(Eigen::MatrixXd::Zero(s, s)),
+      Bk(s, s),
+      Bk1(s, s) {}
 
 int CollocationTranscription::hessian_nonzeros() const {
   const int s = 2 * n_;
@@ -47,64 +66,56 @@ int CollocationTranscription::hessian_diagonal_offset(int k) const {
   return k * (s * (s + 1) / 2 + s * s);
 }
 
-bool CollocationTranscription::jet(const double* x, StateVec& f, StateMat& F) {
+bool CollocationTranscription::jet(const double* x, VecOut f, MatOut F) {
   const int n = n_;
   const Eigen::Map<const Eigen::VectorXd> q(x, n), v(x + n, n);
-  Vec a(n);
   ++metric_evaluations_;
-  if (!metric_.acceleration_tangent(q, v, dq_, dv_, a, da_) || !a.allFinite() || !da_.allFinite()) {
+  if (!metric_.acceleration_tangent(q, v, dq_, dv_, a_, da_, *data_) || !a_.allFinite() ||
+      !da_.allFinite()) {
     ++singular_evaluations_;
     singular_q_ = q;
     return false;
   }
-  f.resize(2 * n);
   f.head(n) = v;
-  f.tail(n) = a;
-  F.setZero(2 * n, 2 * n);
+  f.tail(n) = a_;
+  F.setZero();
   F.topRightCorner(n, n).setIdentity();
   F.bottomRows(n) = da_;
   return true;
 }
 
-void CollocationTranscription::midpoint(const double* xk, const StateVec& fk, const double* xk1,
-                                        const StateVec& fk1, StateVec& xm) const {
+void CollocationTranscription::midpoint(const double* xk, VecIn fk, const double* xk1, VecIn fk1,
+                                        VecOut xm) const {
   const Eigen::Map<const Eigen::VectorXd> a(xk, 2 * n_), b(xk1, 2 * n_);
   xm = 0.5 * (a + b) + (h_ / 8.0) * (fk - fk1);
 }
 
-void CollocationTranscription::blocks(const StateMat& Fk, const StateMat& Fm, const StateMat& Fk1,
-                                      StateMat& Bk, StateMat& Bk1) const {
+void CollocationTranscription::blocks(MatIn Fk, MatIn Fm, MatIn Fk1, MatOut Bk, MatOut Bk1) const {
   const int s = 2 * n_;
   const double h = h_;
+  const auto I = Eigen::MatrixXd::Identity(s, s);  // an expression: nothing is allocated
   if (scheme_ == CollocationScheme::kTrapezoidal) {
-    Bk = -StateMat::Identity(s, s) - (h / 2.0) * Fk;
-    Bk1 = StateMat::Identity(s, s) - (h / 2.0) * Fk1;
+    Bk = -I - (h / 2.0) * Fk;
+    Bk1 = I - (h / 2.0) * Fk1;
     return;
   }
   Bk.noalias() = (-h * h / 12.0) * (Fm * Fk);
-  Bk -= StateMat::Identity(s, s) + (h / 6.0) * Fk + (h / 3.0) * Fm;
+  Bk -= I + (h / 6.0) * Fk + (h / 3.0) * Fm;
   Bk1.noalias() = (h * h / 12.0) * (Fm * Fk1);
-  Bk1 += StateMat::Identity(s, s) - (h / 6.0) * Fk1 - (h / 3.0) * Fm;
+  Bk1 += I - (h / 6.0) * Fk1 - (h / 3.0) * Fm;
 }
 
 bool CollocationTranscription::evaluate(const double* x) {
   const int s = 2 * n_;
   x_ = Eigen::Map<const Eigen::MatrixXd>(x, s, nodes_);
-  StateVec f(s);
-  StateMat F(s, s);
   for (int k = 0; k < nodes_; ++k) {
-    if (!jet(x + s * k, f, F)) return false;
-    f_nodes_.col(k) = f;
-    F_nodes_.middleCols(s * k, s) = F;
-    a_nodes_.col(k) = f.tail(n_);
+    if (!jet(x + s * k, f_nodes_.col(k), F_nodes_.middleCols(s * k, s))) return false;
+    a_nodes_.col(k) = f_nodes_.col(k).tail(n_);
   }
   if (scheme_ == CollocationScheme::kHermiteSimpson) {
-    StateVec xm(s);
     for (int k = 0; k + 1 < nodes_; ++k) {
-      midpoint(x + s * k, f_nodes_.col(k), x + s * (k + 1), f_nodes_.col(k + 1), xm);
-      if (!jet(xm.data(), f, F)) return false;
-      f_mid_.col(k) = f;
-      F_mid_.middleCols(s * k, s) = F;
+      midpoint(x + s * k, f_nodes_.col(k), x + s * (k + 1), f_nodes_.col(k + 1), xm_);
+      if (!jet(xm_.data(), f_mid_.col(k), F_mid_.middleCols(s * k, s))) return false;
     }
   }
   return true;
@@ -125,17 +136,16 @@ void CollocationTranscription::defects(double* g) const {
 
 void CollocationTranscription::jacobian(double* values) const {
   const int s = 2 * n_;
-  StateMat Bk(s, s), Bk1(s, s), Fk(s, s), Fk1(s, s), Fm(s, s);
   for (int k = 0; k + 1 < nodes_; ++k) {
-    Fk = F_nodes_.middleCols(s * k, s);
-    Fk1 = F_nodes_.middleCols(s * (k + 1), s);
-    if (scheme_ == CollocationScheme::kHermiteSimpson) Fm = F_mid_.middleCols(s * k, s);
-    blocks(Fk, Fm, Fk1, Bk, Bk1);
+    const auto Fk = F_nodes_.middleCols(s * k, s), Fk1 = F_nodes_.middleCols(s * (k + 1), s);
+    // Fm is not read by the trapezoidal scheme.
+    const auto Fm = F_mid_.middleCols(scheme_ == CollocationScheme::kHermiteSimpson ? s * k : 0, s);
+    blocks(Fk, Fm, Fk1, Bk_, Bk1_);
     // One 2n × 4n row-major block [Bk Bk1] per interval.
     double* out = values + static_cast<ptrdiff_t>(k) * s * 2 * s;
     for (int i = 0; i < s; ++i) {
-      for (int j = 0; j < s; ++j) out[i * 2 * s + j] = Bk(i, j);
-      for (int j = 0; j < s; ++j) out[i * 2 * s + s + j] = Bk1(i, j);
+      for (int j = 0; j < s; ++j) out[i * 2 * s + j] = Bk_(i, j);
+      for (int j = 0; j < s; ++j) out[i * 2 * s + s + j] = Bk1_(i, j);
     }
   }
 }
@@ -154,27 +164,26 @@ void CollocationTranscription::jacobian_structure(int* rows, int* cols) const {
 }
 
 bool CollocationTranscription::interval_gradient(const double* z, const double* lambda,
-                                                 StateVec& gradient) {
+                                                 VecOut gradient) {
   const int s = 2 * n_;
-  StateVec fk(s), fk1(s), fm(s), xm(s);
-  StateMat Fk(s, s), Fk1(s, s), Fm(s, s), Bk(s, s), Bk1(s, s);
-  if (!jet(z, fk, Fk) || !jet(z + s, fk1, Fk1)) return false;
+  Interval& w = interval_;
+  if (!jet(z, w.fk, w.Fk) || !jet(z + s, w.fk1, w.Fk1)) return false;
   if (scheme_ == CollocationScheme::kHermiteSimpson) {
-    midpoint(z, fk, z + s, fk1, xm);
-    if (!jet(xm.data(), fm, Fm)) return false;
+    midpoint(z, w.fk, z + s, w.fk1, w.xm);
+    if (!jet(w.xm.data(), w.fm, w.Fm)) return false;
   }
-  blocks(Fk, Fm, Fk1, Bk, Bk1);
+  blocks(w.Fk, w.Fm, w.Fk1, w.Bk, w.Bk1);
   const Eigen::Map<const Eigen::VectorXd> l(lambda, s);
-  gradient.resize(2 * s);
-  gradient.head(s).noalias() = Bk.transpose() * l;
-  gradient.tail(s).noalias() = Bk1.transpose() * l;
+  gradient.head(s).noalias() = w.Bk.transpose() * l;
+  gradient.tail(s).noalias() = w.Bk1.transpose() * l;
   return true;
 }
 
 bool CollocationTranscription::hessian(const double* x, const double* lambda, double* values) {
   const int s = 2 * n_;
   std::fill(values, values + hessian_nonzeros(), 0.0);
-  StateVec g_plus(2 * s), g_minus(2 * s);
+  Eigen::VectorXd& g_plus = interval_.g_plus;
+  Eigen::VectorXd& g_minus = interval_.g_minus;
   for (int k = 0; k + 1 < nodes_; ++k) {
     const double* l = lambda + s * k;
     if (std::all_of(l, l + s, [](double v) { return v == 0.0; })) continue;

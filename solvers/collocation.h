@@ -109,21 +109,21 @@ class CollocationTranscription {
   const Eigen::VectorXd& singular_q() const { return singular_q_; }
 
  private:
-  /// Max size 2 kMaxDof on the stack: the state blocks of any supported model.
-  using StateVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxDof, 1>;
-  using StateMat =
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, 2 * kMaxDof>;
+  /// One interval's jets and blocks, for interval_gradient().
+  struct Interval {
+    explicit Interval(int s);
+    Eigen::VectorXd fk, fk1, fm, xm, g_plus, g_minus;
+    Eigen::MatrixXd Fk, Fk1, Fm, Bk, Bk1;
+  };
 
-  /// f(x) and F = ∂f/∂x at one state.
-  bool jet(const double* x, StateVec& f, StateMat& F);
+  /// f(x) and F = ∂f/∂x at one state, into f (2n) and F (2n × 2n).
+  bool jet(const double* x, VecOut f, MatOut F);
   /// The two Jacobian blocks of one interval from the jets at its ends and its midpoint.
-  void blocks(const StateMat& Fk, const StateMat& Fm, const StateMat& Fk1, StateMat& Bk,
-              StateMat& Bk1) const;
+  void blocks(MatIn Fk, MatIn Fm, MatIn Fk1, MatOut Bk, MatOut Bk1) const;
   /// x_m of Hermite–Simpson.
-  void midpoint(const double* xk, const StateVec& fk, const double* xk1, const StateVec& fk1,
-                StateVec& xm) const;
+  void midpoint(const double* xk, VecIn fk, const double* xk1, VecIn fk1, VecOut xm) const;
   /// ∂(λᵀ d_k)/∂(x_k, x_{k+1}) at z = (x_k, x_{k+1}), 4n values.
-  bool interval_gradient(const double* z, const double* lambda, StateVec& gradient);
+  bool interval_gradient(const double* z, const double* lambda, VecOut gradient);
   int hessian_diagonal_offset(int k) const;
 
   const Metric& metric_;
@@ -137,6 +137,10 @@ class CollocationTranscription {
   Eigen::MatrixXd x_;                            // the last x, 2n × N
   std::vector<double> z_;                        // one interval's (x_k, x_{k+1}), perturbed
   Eigen::MatrixXd hess_block_;                   // 4n × 4n
+  std::unique_ptr<MetricData> data_;             // the metric's workspace
+  Eigen::VectorXd a_, xm_;                       // n, 2n
+  mutable Eigen::MatrixXd Bk_, Bk1_;             // jacobian()'s blocks, 2n × 2n
+  Interval interval_;
   long metric_evaluations_ = 0, singular_evaluations_ = 0;
   Eigen::VectorXd singular_q_;
 };

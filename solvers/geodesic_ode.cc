@@ -18,11 +18,14 @@ int count(GeodesicOde::Sensitivity s, int n) {
 
 GeodesicOde::GeodesicOde(const Metric& metric, Sensitivity sensitivity)
     : metric_(metric),
+      data_(metric.make_data()),
       n_(metric.dimension()),
       k_(count(sensitivity, n_)),
       dimension_(2 * n_ * (k_ + 1)),
       unit_dq_(Eigen::MatrixXd::Identity(n_, 2 * n_)),
-      unit_dv_(Eigen::MatrixXd::Zero(n_, 2 * n_)) {
+      unit_dv_(Eigen::MatrixXd::Zero(n_, 2 * n_)),
+      a_(n_),
+      singular_q_(Eigen::VectorXd::Zero(n_)) {
   unit_dv_.rightCols(n_).setIdentity();
 }
 
@@ -71,27 +74,26 @@ int GeodesicOde::rhs(double t, VecIn y, VecOut ydot) {
                                                              Eigen::OuterStride<>(2 * n_));
     dSq = sensitivity_v(y);
     ok = metric_.acceleration_tangent(q, v, sensitivity_q(y), sensitivity_v(y),
-                                      ydot.segment(n_, n_), dSv);
+                                      ydot.segment(n_, n_), dSv, *data_);
   } else {
-    ok = metric_.acceleration(q, v, ydot.segment(n_, n_));
+    ok = metric_.acceleration(q, v, ydot.segment(n_, n_), *data_);
   }
   return ok ? 0 : fail(t, q);
 }
 
 int GeodesicOde::base_rhs(double t, VecIn x, VecOut xdot) {
   xdot.head(n_) = x.segment(n_, n_);
-  return metric_.acceleration(x.head(n_), x.segment(n_, n_), xdot.segment(n_, n_))
+  return metric_.acceleration(x.head(n_), x.segment(n_, n_), xdot.segment(n_, n_), *data_)
              ? 0
              : fail(t, x.head(n_));
 }
 
 int GeodesicOde::base_jacobian(double t, VecIn x, MatOut jac) {
-  Vec a(n_);
   jac.topLeftCorner(n_, n_).setZero();
   jac.topRightCorner(n_, n_).setIdentity();
   // [∂a/∂q, ∂a/∂v] in one call: the tangents along the unit δq and the unit δv.
-  if (!metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), unit_dq_, unit_dv_, a,
-                                    jac.bottomRows(n_)))
+  if (!metric_.acceleration_tangent(x.head(n_), x.segment(n_, n_), unit_dq_, unit_dv_, a_,
+                                    jac.bottomRows(n_), *data_))
     return fail(t, x.head(n_));
   return 0;
 }

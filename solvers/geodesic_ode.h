@@ -1,5 +1,7 @@
 #pragma once
 
+#include <memory>
+
 #include "metrics/metric.h"
 #include "solvers/integrator.h"
 
@@ -11,7 +13,8 @@ namespace geo {
 /// kVelocity: k = n sensitivities with respect to v(0), S(0) = (0; I), so that the δq part at
 /// t = 1 is the exact Jacobian of the single-shooting residual. kState: k = 2n sensitivities
 /// with respect to (q(0), v(0)), S(0) = I (multiple shooting).
-/// A singular metric makes rhs() return −1 and is remembered for the status message.
+/// A singular metric makes rhs() return −1 and is remembered for the status message. The system
+/// owns the metric workspace its evaluations use, so integrating it does not allocate.
 class GeodesicOde final : public OdeSystem {
  public:
   enum class Sensitivity { kNone, kVelocity, kState };
@@ -35,22 +38,27 @@ class GeodesicOde final : public OdeSystem {
 
   bool hit_singularity() const { return singular_; }
   double singular_t() const { return singular_t_; }
-  const Vec& singular_q() const { return singular_q_; }
+  const Eigen::VectorXd& singular_q() const { return singular_q_; }
+  const Metric& metric() const { return metric_; }
+  /// The workspace of this system's metric evaluations.
+  MetricData& metric_data() const { return *data_; }
   void clear_singularity() { singular_ = false; }
 
  private:
   int fail(double t, VecIn q);
 
   const Metric& metric_;
+  std::unique_ptr<MetricData> data_;
   int n_;
   int k_;
   int dimension_;
   /// The unit directions (δq, δv) = ([I 0], [0 I]) whose tangents are the columns of
   /// [∂a/∂q, ∂a/∂v] (n × 2n each).
   Eigen::MatrixXd unit_dq_, unit_dv_;
+  Eigen::VectorXd a_;  // base_jacobian's acceleration, not used
   bool singular_ = false;
   double singular_t_ = 0.0;
-  Vec singular_q_;
+  Eigen::VectorXd singular_q_;
 };
 
 }  // namespace geo

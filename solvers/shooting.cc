@@ -14,16 +14,12 @@ namespace geo {
 
 namespace {
 
-/// Stack-sized types for the 2n × 2n transition matrices of the elimination in newton_step.
-using Mat2 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, 2 * kMaxDof>;
-using Mat2x1 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxDof, kMaxDof>;
-using Vec2 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxDof, 1>;
-
 /// Reports the samples of one segment: output k of the segment's integration is sample
 /// index[k], or no sample (the segment's own start or end) when index[k] < 0.
 class Sampler final : public OdeObserver {
  public:
-  Sampler(const Metric& metric, int n, Trajectory& traj) : metric_(metric), n_(n), traj_(traj) {}
+  Sampler(const Metric& metric, MetricData& data, int n, Trajectory& traj)
+      : metric_(metric), data_(data), n_(n), traj_(traj), a_(n), jerk_(n) {}
   void at(int k, double t, VecIn y, VecIn ydot) override {
     const int i = index[static_cast<size_t>(k)];
     if (i < 0) return;
@@ -32,18 +28,20 @@ class Sampler final : public OdeObserver {
     traj_.qd.row(i) = y.segment(n_, n_);
     traj_.qdd.row(i) = ydot.segment(n_, n_);
     // d/dt a(q, v) = ∂a/∂q v + ∂a/∂v a: the tangent map along the flow itself.
-    Vec a(n_), jerk(n_);
-    const Vec v = y.segment(n_, n_), acc = ydot.segment(n_, n_);
-    ok_ = metric_.acceleration_tangent(y.head(n_), v, v, acc, a, jerk) && ok_;
-    traj_.qddd.row(i) = jerk;
+    ok_ = metric_.acceleration_tangent(y.head(n_), y.segment(n_, n_), y.segment(n_, n_),
+                                       ydot.segment(n_, n_), a_, jerk_, data_) &&
+          ok_;
+    traj_.qddd.row(i) = jerk_;
   }
   bool ok() const { return ok_; }
   std::vector<int> index;
 
  private:
   const Metric& metric_;
+  MetricData& data_;
   int n_;
   Trajectory& traj_;
+  Eigen::VectorXd a_, jerk_;
   bool ok_ = true;
 };
 
@@ -69,8 +67,18 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
       x_minus_(2 * n_),
       r_plus_(2 * n_),
       r_minus_(2 * n_),
-      G_start_(n_, n_) {
-  problem.metric->tensor(problem.q_start, G_start_);
+      G_start_(n_, n_),
+      A_(2 * n_, n_),
+      A_next_(2 * n_, n_),
+      a_(2 * n_),
+      a_next_(2 * n_),
+      M_(n_, n_),
+      M_inverse_(n_, n_),
+      identity_(Eigen::MatrixXd::Identity(n_, n_)),
+      rhs_(n_),
+      dv_(n_),
+      lu_(n_) {
+  problem.metric->tensor(problem.q_start, G_start_, plain_.metric_data());
 }
 
 void ShootingSystem::initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) const {
@@ -194,62 +202,75 @@ void ShootingSystem::assemble_jacobian(MatOut J) const {
   }
 }
 
+double ShootingSystem::factor_newton_matrix() {
+  lu_.compute(M_);
+  // The exact 1-norm reciprocal condition number from M⁻¹ (n × n, once per iteration): Eigen's
+  // estimator (PartialPivLU::rcond) allocates its work vectors at dynamic sizes.
+  M_inverse_ = lu_.solve(identity_);
+  const auto norm1 = [](const Eigen::MatrixXd& A) {
+    return A.cwiseAbs().colwise().sum().maxCoeff();
+  };
+  return 1.0 / (norm1(M_) * norm1(M_inverse_));
+}
+
 double ShootingSystem::newton_step(VecIn R, VecOut dz, double min_rcond) {
   if (S_ == 1) {  // single shooting: M = ∂q(1)/∂q̇(0)
-    const Mat M = phi_.block(0, n_, n_, n_);
-    Eigen::PartialPivLU<Mat> lu(M);
-    const double rcond = lu.rcond();
-    if (rcond > min_rcond) dz = -lu.solve(R);
+    M_ = phi_.block(0, n_, n_, n_);
+    const double rcond = factor_newton_matrix();
+    if (rcond > min_rcond) {
+      dv_ = lu_.solve(R);
+      dz = -dv_;
+    }
     return rcond;
   }
   // Forward elimination: δx_j = A_j δv_0 + a_j with A_1 = Φ_0 (0; I), a_1 = c_0,
   // A_{j+1} = Φ_j A_j, a_{j+1} = Φ_j a_j + c_j.
-  Mat2x1 A = phi_.block(0, n_, 2 * n_, n_), A_next(2 * n_, n_);
-  Vec2 a = R.head(2 * n_), a_next(2 * n_);
-  Mat2 phi(2 * n_, 2 * n_);
+  const int s = 2 * n_;
+  A_ = phi_.block(0, n_, s, n_);
+  a_ = R.head(s);
   for (int j = 1; j + 1 < S_; ++j) {
-    phi = phi_.block(0, 2 * n_ * j, 2 * n_, 2 * n_);
-    A_next.noalias() = phi * A;
-    a_next.noalias() = phi * a;
-    a_next += R.segment(2 * n_ * j, 2 * n_);
-    A.swap(A_next);
-    a.swap(a_next);
+    const auto phi = phi_.block(0, s * j, s, s);
+    A_next_.noalias() = phi * A_;
+    a_next_.noalias() = phi * a_;
+    a_next_ += R.segment(s * j, s);
+    A_.swap(A_next_);
+    a_.swap(a_next_);
   }
-  phi = phi_.block(0, 2 * n_ * (S_ - 1), 2 * n_, 2 * n_);
-  const Mat M = phi.topRows(n_) * A;
-  Vec rhs = R.tail(n_);
-  rhs.noalias() += phi.topRows(n_) * a;
-  Eigen::PartialPivLU<Mat> lu(M);
-  const double rcond = lu.rcond();
+  const auto phi_last = phi_.block(0, s * (S_ - 1), n_, s);  // its q rows
+  M_.noalias() = phi_last * A_;
+  rhs_ = R.tail(n_);
+  rhs_.noalias() += phi_last * a_;
+  const double rcond = factor_newton_matrix();
   if (!(rcond > min_rcond)) return rcond;
-  dz.head(n_) = -lu.solve(rhs);
+  dv_ = lu_.solve(rhs_);
+  dz.head(n_) = -dv_;
   // Back-substitution: δx_{j+1} = Φ_j δx_j + c_j.
-  A = phi_.block(0, n_, 2 * n_, n_);
-  const Vec dv = dz.head(n_);
-  a.noalias() = A * dv;
-  a += R.head(2 * n_);
-  dz.segment(n_, 2 * n_) = a;
+  a_.noalias() = phi_.block(0, n_, s, n_) * dz.head(n_);
+  a_ += R.head(s);
+  dz.segment(n_, s) = a_;
   for (int j = 1; j + 1 < S_; ++j) {
-    phi = phi_.block(0, 2 * n_ * j, 2 * n_, 2 * n_);
-    a_next.noalias() = phi * a;
-    a_next += R.segment(2 * n_ * j, 2 * n_);
-    a.swap(a_next);
-    dz.segment(n_ + 2 * n_ * j, 2 * n_) = a;
+    a_next_.noalias() = phi_.block(0, s * j, s, s) * a_;
+    a_next_ += R.segment(s * j, s);
+    a_.swap(a_next_);
+    dz.segment(n_ + s * j, s) = a_;
   }
   return rcond;
 }
 
 double ShootingSystem::speed_drift(VecIn z) const {
   const Metric& metric = *problem_.metric;
-  const double s0 = z.head(n_).dot(G_start_ * z.head(n_));
+  MetricData& data = plain_.metric_data();
+  const double s0 = z.head(n_).dot(G_start_ * z.head(n_));  // once per solve
   double drift = 0.0;
   for (int j = 0; j < S_; ++j) {
     if (j > 0) {
       const auto x = z.segment(n_ + 2 * n_ * (j - 1), 2 * n_);
-      drift = std::max(drift, relative_speed_change(metric.speed(x.head(n_), x.tail(n_)), s0));
+      drift =
+          std::max(drift, relative_speed_change(metric.speed(x.head(n_), x.tail(n_), data), s0));
     }
-    drift = std::max(drift, relative_speed_change(
-                                metric.speed(ends_.col(j).head(n_), ends_.col(j).tail(n_)), s0));
+    drift =
+        std::max(drift, relative_speed_change(
+                            metric.speed(ends_.col(j).head(n_), ends_.col(j).tail(n_), data), s0));
   }
   return drift;
 }
@@ -259,7 +280,7 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
   const size_t m = ts.size();
   out.t.assign(m, 0.0);
   for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
-  Sampler sampler(*problem_.metric, n_, out);
+  Sampler sampler(*problem_.metric, plain_.metric_data(), n_, out);
   std::vector<double> times;
   times.reserve(m + 2);
   sampler.index.reserve(m + 2);

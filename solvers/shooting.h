@@ -2,6 +2,8 @@
 
 #include <optional>
 
+#include <Eigen/LU>
+
 #include "solvers/bvp_solver.h"
 #include "solvers/geodesic_ode.h"
 
@@ -92,6 +94,8 @@ class ShootingSystem {
   void segment_residual(int j, VecIn z, VecIn end, VecOut r) const;
   void start_state(int j, VecIn z, VecOut x) const;
   void count(const IntegrationResult& r);
+  /// LU of M_ into lu_; returns the exact 1-norm reciprocal condition number of M_.
+  double factor_newton_matrix();
 
   const BvpProblem& problem_;
   Integrator& integrator_;
@@ -102,7 +106,14 @@ class ShootingSystem {
   Eigen::MatrixXd phi_;   // 2n × 2nS: Φ_j at columns 2n j (only block 0's v columns are used)
   Eigen::MatrixXd ends_;  // 2n × S: φ_j(x_j)
   Eigen::VectorXd x_, x_plus_, x_minus_, r_plus_, r_minus_;
-  Mat G_start_;  // G(q_start), the same for every shot
+  Eigen::MatrixXd G_start_;  // G(q_start), the same for every shot
+  // newton_step's workspace: the elimination's A_j (2n × n) and a_j (2n), the condensed n × n
+  // Newton matrix, its inverse and LU.
+  Eigen::MatrixXd A_, A_next_;
+  Eigen::VectorXd a_, a_next_;
+  Eigen::MatrixXd M_, M_inverse_, identity_;
+  Eigen::VectorXd rhs_, dv_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
 };
 
 /// Shooting on the initial velocity (segments = 1) or multiple shooting on the node states:

@@ -21,7 +21,6 @@
 #include <Eigen/Core>
 
 #include "metrics/arc_length.h"
-#include "metrics/christoffel.h"
 #include "metrics/kinetic_energy.h"
 #include "metrics/paper_wheel.h"
 #include "solvers/collocation.h"
@@ -185,7 +184,7 @@ TEST(Allocation, CounterSeesOperatorNewAndMalloc) {
   }
   {
     Counting counting;
-    Vec x(7);  // bounded, on the stack
+    Eigen::Matrix<double, 7, 1> x;  // fixed size, on the stack
     g_sink = x.data();
     none = counting.stop();
   }
@@ -203,57 +202,56 @@ struct SprayInputs {
   Eigen::VectorXd a = Eigen::VectorXd::Zero(3);
   Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3);
   Eigen::MatrixXd da = Eigen::MatrixXd::Zero(3, 3), G = Eigen::MatrixXd::Zero(3, 3);
-  MatArray dG, gamma;
+  std::vector<Eigen::MatrixXd> dG = std::vector<Eigen::MatrixXd>(3, Eigen::MatrixXd::Zero(3, 3));
+  std::unique_ptr<MetricData> data = c.metric.make_data();
 };
 
 TEST(Allocation, MetricHotPathsDoNotAllocate) {
   SprayInputs in;
   ASSERT_EQ(in.q.size(), 3);
+  MetricData& data = *in.data;
   bool ok = true;
-  long tensor = 0, accel = 0, tangent = 0, generic = 0, second_kind = 0;
+  long tensor = 0, accel = 0, tangent = 0, speed = 0;
+  double sink = 0.0;
   {
     Counting counting;
     for (int i = 0; i < 10; ++i) {
-      in.c.metric.tensor(in.q, in.G);
-      in.c.metric.tensor_derivatives(in.q, in.G, in.dG);
+      in.c.metric.tensor(in.q, in.G, data);
+      in.c.metric.tensor_derivatives(in.q, in.G, in.dG, data);
     }
     tensor = counting.stop();
   }
   {
     Counting counting;
-    for (int i = 0; i < 10; ++i) ok = in.c.metric.acceleration(in.q, in.v, in.a) && ok;
+    for (int i = 0; i < 10; ++i) ok = in.c.metric.acceleration(in.q, in.v, in.a, data) && ok;
     accel = counting.stop();
   }
   {
     Counting counting;
     for (int i = 0; i < 10; ++i) {
-      ok = in.c.metric.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da) && ok;
+      ok = in.c.metric.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da, data) && ok;
     }
     tangent = counting.stop();
   }
   {
     Counting counting;
-    for (int i = 0; i < 10; ++i) ok = christoffel_acceleration(in.c.metric, in.q, in.v, in.a) && ok;
-    generic = counting.stop();
-  }
-  {
-    Counting counting;
-    for (int i = 0; i < 10; ++i) ok = christoffel_second_kind(in.c.metric, in.q, in.gamma) && ok;
-    second_kind = counting.stop();
+    for (int i = 0; i < 10; ++i) sink += in.c.metric.speed(in.q, in.v, data);
+    speed = counting.stop();
   }
   EXPECT_TRUE(ok);
+  EXPECT_GT(sink, 0.0);
   EXPECT_EQ(tensor, 0) << "tensor / tensor_derivatives";
   EXPECT_EQ(accel, 0) << "ArcLengthMetric::acceleration";
   EXPECT_EQ(tangent, 0) << "ArcLengthMetric::acceleration_tangent";
-  EXPECT_EQ(generic, 0) << "christoffel_acceleration";
-  EXPECT_EQ(second_kind, 0) << "christoffel_second_kind";
+  EXPECT_EQ(speed, 0) << "Metric::speed";
 }
 
 TEST(Allocation, GeneralTaskMapPathDoesNotAllocate) {
   // A 3 × 2 task map takes the metric's dynamically sized (bounded) code path.
   const PaperMobile3r arm{PaperMobile3rParams{}};
-  const tests::FixedElbow sphere(arm, 0.8);
+  const tests::FixedElbow sphere(arm.task_map(), 0.8);
   const ArcLengthMetric metric(sphere);
+  const auto data = metric.make_data();
   const Eigen::VectorXd q = Eigen::Vector2d(0.3, 0.4), v = Eigen::Vector2d(0.2, -0.1);
   Eigen::VectorXd a(2);
   Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(2, 2), dv = Eigen::MatrixXd::Identity(2, 2), da(2, 2);
@@ -261,9 +259,8 @@ TEST(Allocation, GeneralTaskMapPathDoesNotAllocate) {
   long count = 0;
   {
     Counting counting;
-    ok = metric.acceleration(q, v, a) && ok;
-    ok = metric.acceleration_tangent(q, v, dq, dv, a, da) && ok;
-    ok = christoffel_acceleration(metric, q, v, a) && ok;
+    ok = metric.acceleration(q, v, a, *data) && ok;
+    ok = metric.acceleration_tangent(q, v, dq, dv, a, da, *data) && ok;
     count = counting.stop();
   }
   EXPECT_TRUE(ok);
@@ -276,22 +273,23 @@ TEST(Allocation, KineticEnergyHotPathsDoNotAllocate) {
   const tests::LockedElbowArm locked(PaperMobile3rParams{}, 0.8);
   const KineticEnergyMetric paper(c.robot, Eigen::Vector3d::Ones());
   const KineticEnergyMetric general(locked, Eigen::Vector3d(0.5, 1.0, 2.0));
+  const auto paper_data = paper.make_data(), general_data = general.make_data();
   SprayInputs in;
   const Eigen::VectorXd q2 = Eigen::Vector2d(0.3, 0.4), v2 = Eigen::Vector2d(0.2, -0.1);
   Eigen::VectorXd a2 = Eigen::VectorXd::Zero(2);
   Eigen::MatrixXd dq2 = Eigen::MatrixXd::Zero(2, 2), dv2 = Eigen::MatrixXd::Identity(2, 2),
                   da2(2, 2), G2(2, 2);
+  std::vector<Eigen::MatrixXd> dG2(2, Eigen::MatrixXd::Zero(2, 2));
   bool ok = true;
   long count = 0;
   {
     Counting counting;
-    paper.tensor_derivatives(in.q, in.G, in.dG);
-    ok = paper.acceleration(in.q, in.v, in.a) && ok;
-    ok = paper.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da) && ok;
-    ok = christoffel_acceleration(paper, in.q, in.v, in.a) && ok;
-    general.tensor_derivatives(q2, G2, in.dG);
-    ok = general.acceleration(q2, v2, a2) && ok;
-    ok = general.acceleration_tangent(q2, v2, dq2, dv2, a2, da2) && ok;
+    paper.tensor_derivatives(in.q, in.G, in.dG, *paper_data);
+    ok = paper.acceleration(in.q, in.v, in.a, *paper_data) && ok;
+    ok = paper.acceleration_tangent(in.q, in.v, in.dq, in.dv, in.a, in.da, *paper_data) && ok;
+    general.tensor_derivatives(q2, G2, dG2, *general_data);
+    ok = general.acceleration(q2, v2, a2, *general_data) && ok;
+    ok = general.acceleration_tangent(q2, v2, dq2, dv2, a2, da2, *general_data) && ok;
     count = counting.stop();
   }
   EXPECT_TRUE(ok);
@@ -316,16 +314,18 @@ TEST(Allocation, WheelMetricsDoNotAllocate) {
   Eigen::VectorXd a(2);
   Eigen::MatrixXd G(2, 2), dq = Eigen::MatrixXd::Zero(2, 2), dv = Eigen::MatrixXd::Identity(2, 2),
                            da(2, 2);
-  MatArray dG;
+  std::vector<Eigen::MatrixXd> dG(2, Eigen::MatrixXd::Zero(2, 2));
+  const auto paper_data = paper.make_data(), exact_data = exact.make_data();
   bool ok = true;
   long count = 0;
   {
     Counting counting;
-    for (const Metric* metric :
-         {static_cast<const Metric*>(&paper), static_cast<const Metric*>(&exact)}) {
-      metric->tensor_derivatives(q, G, dG);
-      ok = metric->acceleration(q, v, a) && ok;
-      ok = metric->acceleration_tangent(q, v, dq, dv, a, da) && ok;
+    for (const auto& [metric, data] :
+         {std::pair{static_cast<const Metric*>(&paper), paper_data.get()},
+          std::pair{static_cast<const Metric*>(&exact), exact_data.get()}}) {
+      metric->tensor_derivatives(q, G, dG, *data);
+      ok = metric->acceleration(q, v, a, *data) && ok;
+      ok = metric->acceleration_tangent(q, v, dq, dv, a, da, *data) && ok;
     }
     count = counting.stop();
   }

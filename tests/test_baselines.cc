@@ -104,6 +104,14 @@ TEST(Baselines, BranchOfAnIkSolutionIsFound) {
 
 std::vector<double> times(int samples) { return sample_times(samples); }
 
+/// The cartesian line of a closed-form robot, its q̈ and q⃛ from the arc-length spray.
+CartesianLineResult cartesian_line(const closed_form::ClosedFormRobot& robot,
+                                   const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                   const std::vector<double>& t) {
+  const ArcLengthMetric metric(robot);
+  return task_line(robot, metric, false, q0, q1, t);
+}
+
 BvpResult shooting_geodesic(const PaperCase& c, const Eigen::VectorXd& q0,
                             const Eigen::VectorXd& q1, int samples) {
   ShootingOptions o;
@@ -125,13 +133,13 @@ TEST(Baselines, CartesianLineIsTheShootingGeodesic) {
     EXPECT_LE(max_abs(a.q - b.q), 1e-12) << elbow;
     EXPECT_LE(max_abs(a.qd - b.qd), 1e-12) << elbow;
     EXPECT_LE(max_abs(a.qdd - b.qdd), 1e-12) << elbow;
-    // The geodesic's jerk comes from the metric's spray tangent, the line's from the task
-    // map's third derivative: two independent routes to d³q/dt³.
+    // The line's q and q̇ come from IK and J alone, its q̈ and q⃛ from the spray at them; the
+    // geodesic's from integrating the spray.
     EXPECT_LE(max_abs(a.qddd - b.qddd), 1e-11) << elbow;
     record(std::string("line_vs_shooting_q_") + elbow, max_abs(a.q - b.q));
     record(std::string("line_vs_shooting_qddd_") + elbow, max_abs(a.qddd - b.qddd));
     EXPECT_LE(max_abs(a.q.bottomRows(1).transpose() - q1), 1e-13);
-    const Eigen::MatrixXd task = task_points(c.robot, a.q);
+    const Eigen::MatrixXd task = task_points(c.robot, 0, a.q);
     EXPECT_LE(straightness(task), 1e-14);
     // Constant task velocity: every row of J q̇ is P2 − P1, so the speed is |P2 − P1|.
     const Measures m = compute_measures(c.metric, a, task, q1);
@@ -158,8 +166,8 @@ TEST(Baselines, CartesianLineReportsWhereIkFails) {
   // θ3 = π and J is singular. With samples 0.01 apart the line is refused at the last sample
   // before it (q̇ blows up as 1/√(distance to the boundary)); with a sample just past it, there.
   const PaperMobile3r arm(PaperMobile3rParams{.d = 0.0, .h = 0.0, .l2 = 1.0, .l3 = 0.5});
-  const Eigen::VectorXd q0 = arm.inverse_kinematics(Eigen::Vector3d(1.0, 0.0, 0.2), {}).q;
-  const Eigen::VectorXd q1 = arm.inverse_kinematics(Eigen::Vector3d(-1.0, 0.1, 0.2), {}).q;
+  const Eigen::VectorXd q0 = position_ik(arm, Eigen::Vector3d(1.0, 0.0, 0.2), {}).q;
+  const Eigen::VectorXd q1 = position_ik(arm, Eigen::Vector3d(-1.0, 0.1, 0.2), {}).q;
   const CartesianLineResult line = cartesian_line(arm, q0, q1, times(101));
   EXPECT_FALSE(line.ok);
   EXPECT_EQ(line.failure, SolveStatus::kInvalidInput);

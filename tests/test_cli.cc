@@ -281,7 +281,7 @@ const BadInput kBadInputs[] = {
     {"missing_goal", erase("/goal"), {"goal: required field is missing"}},
     {"start_without_joints_or_position",
      set("/start", json::object()),
-     {"start: expected joints (radians) or position"}},
+     {"start: expected joints (radians), position or pose"}},
     {"missing_runs", erase("/runs"), {"runs: required field is missing"}},
     {"missing_run_label", erase("/runs/0/label"), {"runs[0].label: required field is missing"}},
     {"missing_run_bvp", erase("/runs/0/bvp"), {"runs[0].bvp: required field is missing"}},
@@ -424,7 +424,7 @@ const BadInput kBadInputs[] = {
      {"runs[1].label: duplicate label \"rk4-shooting\""}},
     {"start_joints_and_position",
      set("/start/joints", {0.1, 0.2, 0.3}),
-     {"start: give either joints or position, not both"}},
+     {"start: give one of joints, position or pose"}},
 
     // Baselines, sweeps and repeats.
     {"baseline_and_bvp",

@@ -32,7 +32,7 @@ struct StraightLine {
   Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), "up"); }
   Eigen::VectorXd qd(double t) const {
     TaskJet jet;
-    c.robot.evaluate(q(t), jet);
+    c.robot.task_map().evaluate(q(t), jet);
     return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
   }
 };

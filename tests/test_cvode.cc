@@ -448,7 +448,7 @@ TEST(CvodeFailure, SingularMetricOnThePathIsReported) {
   const Eigen::Vector3d out = (kP1 - c.robot.shoulder()).normalized();
   const Eigen::VectorXd q_start = c.ik(kP1, "up");
   TaskJet jet;
-  c.robot.evaluate(q_start, jet);
+  c.robot.task_map().evaluate(q_start, jet);
   const Eigen::Vector3d v_task = 3.0 * out;
   ShootingOptions o;
   o.initial_velocity = Eigen::Matrix3d(jet.J).partialPivLu().solve(v_task);

@@ -42,8 +42,8 @@ using tests::record;
 using tests::uniform;
 using tests::wrist_radius;
 
-const TaskMap& link1_end(const PaperMobile3r& robot) { return robot.mass_point(0); }
-const TaskMap& elbow(const PaperMobile3r& robot) { return robot.mass_point(1); }
+const TaskMap& link1_end(const PaperMobile3r& robot) { return *robot.point_masses()[0].map; }
+const TaskMap& elbow(const PaperMobile3r& robot) { return *robot.point_masses()[1].map; }
 
 Eigen::Vector3d random_masses(std::mt19937& rng) {
   return Eigen::Vector3d(uniform(rng, 0.0, 2.0), uniform(rng, 0.2, 2.0), uniform(rng, 0.2, 2.0));
@@ -92,7 +92,7 @@ TEST(PaperMassPoints, Link1EndElbowAndEndEffectorInClosedForm) {
   for (int trial = 0; trial < 500; ++trial) {
     const PaperMobile3rParams p = random_params(rng);
     const PaperMobile3r robot(p);
-    ASSERT_EQ(robot.mass_point_count(), 3);
+    ASSERT_EQ(robot.point_masses().size(), 3u);
     const Eigen::Vector3d q = random_angles(rng), v = random_vector(rng);
     // Link 1's end is the shoulder, for every q: all its derivatives are exactly zero.
     TaskJet jet;
@@ -103,7 +103,7 @@ TEST(PaperMassPoints, Link1EndElbowAndEndEffectorInClosedForm) {
     for (int k = 0; k < 3; ++k) ASSERT_EQ(max_abs(jet.dJ[k]), 0.0);
     ASSERT_EQ(max_abs(T), 0.0);
     // The end effector is the task map itself.
-    EXPECT_EQ(&robot.mass_point(2), &robot.task_map());
+    EXPECT_EQ(robot.point_masses()[2].map, &robot.task_map());
     // The elbow: shoulder + Rz(φ) l2 (c1 c2, s1 c2, s2).
     elbow(robot).evaluate(q, jet);
     const Eigen::Vector3d expected =
@@ -117,7 +117,6 @@ TEST(PaperMassPoints, Link1EndElbowAndEndEffectorInClosedForm) {
   }
   record("worst_elbow", worst_elbow);
   EXPECT_LE(worst_elbow, 1e-12);
-  EXPECT_THROW(PaperMobile3r(PaperMobile3rParams{}).mass_point(3), std::out_of_range);
 }
 
 TEST(PaperMassPoints, ElbowDerivativesMatchFiniteDifferences) {
@@ -187,7 +186,7 @@ TEST(KineticEnergyMetric, EndEffectorMassAloneIsTheArcLengthMetric) {
     const ArcLengthMetric arc(robot);
     const Eigen::Vector3d q = tests::random_regular_angles(rng, p, 0.1), v = random_vector(rng);
     Eigen::MatrixXd G_k(3, 3), G_a(3, 3);
-    MatArray dG_k, dG_a;
+    std::vector<Eigen::MatrixXd> dG_k, dG_a;
     kinetic.tensor_derivatives(q, G_k, dG_k);
     arc.tensor_derivatives(q, G_a, dG_a);
     worst_G = std::max(worst_G, max_abs(G_k - G_a));
@@ -219,7 +218,7 @@ TEST(KineticEnergyMetric, TensorDerivativesMatchFiniteDifferences) {
     const KineticEnergyMetric metric(robot, random_masses(rng));
     const Eigen::VectorXd q = random_angles(rng);
     Eigen::MatrixXd G(3, 3);
-    MatArray dG;
+    std::vector<Eigen::MatrixXd> dG;
     metric.tensor_derivatives(q, G, dG);
     EXPECT_EQ(max_abs(G - tensor(metric, q)), 0.0);
     const auto f = [&](const Eigen::VectorXd& x) { return Eigen::MatrixXd(tensor(metric, x)); };
@@ -410,7 +409,7 @@ void check_newton_euler(const Eigen::Vector3d& masses, unsigned seed) {
     const NewtonEuler::Frames f = rnea.frames(q);
     TaskJet jet_elbow, jet_ee;
     elbow(robot).evaluate(q, jet_elbow);
-    robot.evaluate(q, jet_ee);
+    robot.task_map().evaluate(q, jet_ee);
     worst_frames =
         std::max({worst_frames, (robot.shoulder() + f.r2 - Eigen::Vector3d(jet_elbow.p)).norm(),
                   (robot.shoulder() + f.r2 + f.r3 - Eigen::Vector3d(jet_ee.p)).norm()});
@@ -503,7 +502,7 @@ TEST(KineticEnergyMetric, ShootingBetweenThePaperEndpoints) {
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   const Trajectory& traj = r.trajectory;
   ASSERT_EQ(traj.q.rows(), kSamples);
-  const Eigen::MatrixXd task = task_points(c.robot, traj.q);
+  const Eigen::MatrixXd task = task_points(c.robot, 0, traj.q);
   const Measures m = compute_measures(metric, traj, task, q_goal);
   record("iterations", r.iterations);
   record("boundary_error", m.boundary_error);
@@ -528,7 +527,7 @@ TEST(KineticEnergyMetric, ShootingBetweenThePaperEndpoints) {
     qd_line.row(i) = (q_goal - q_start).transpose();
     const Eigen::VectorXd q = c.ik(kP1 + t * (kP2 - kP1), "up");
     TaskJet jet;
-    c.robot.evaluate(q, jet);
+    c.robot.task_map().evaluate(q, jet);
     q_cart.row(i) = q.transpose();
     qd_cart.row(i) = Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1).transpose();
   }
@@ -544,18 +543,18 @@ TEST(KineticEnergyMetric, ShootingBetweenThePaperEndpoints) {
 // Configuration
 
 /// A robot without point masses.
-class Massless final : public RobotModel {
+class Massless final : public closed_form::ClosedFormRobot {
  public:
   std::string_view name() const override { return "massless"; }
-  int dof() const override { return 3; }
-  const TaskMap& task_map() const override { return arm_; }
-  std::map<std::string, std::vector<std::string>> ik_branches() const override { return {}; }
-  IkResult inverse_kinematics(VecIn, const std::map<std::string, std::string>&) const override {
-    return {};
-  }
+  const std::vector<JointInfo>& joints() const override { return joints_; }
+  const std::vector<std::string>& frames() const override { return frames_; }
+  const TaskMap& task_map() const override { return arm_.task_map(); }
+  IkResult inverse_kinematics(const IkTarget&, VecIn) const override { return {}; }
 
  private:
   PaperMobile3r arm_{PaperMobile3rParams{}};
+  std::vector<JointInfo> joints_{{"a"}, {"b"}, {"c"}};
+  std::vector<std::string> frames_{"tip"};
 };
 
 std::string config_error(const RobotModel& robot, const nlohmann::json& node) {
@@ -580,8 +579,10 @@ TEST(KineticEnergyMetric, ConfigErrorsNameTheField) {
   EXPECT_EQ(negative.rfind("metric.masses: expected finite masses >= 0", 0), 0u) << negative;
   const std::string zero = config_error(robot, json::parse(R"({"masses": [0, 0, 0]})"));
   EXPECT_EQ(zero.rfind("metric.masses: expected at least one positive mass", 0), 0u) << zero;
-  EXPECT_EQ(config_error(Massless(), json::object()),
-            "metric: kinetic_energy needs a robot model with point masses; massless has none");
+  EXPECT_EQ(
+      config_error(Massless(), json::object()),
+      "metric: kinetic_energy needs a robot model with point masses or inertias; massless has "
+      "none");
   // The default masses are one per point: G of the default equals that of explicit ones.
   const json empty = json::object();  // Params keeps a reference to its node
   Params params(empty, "metric", nullptr);

@@ -120,7 +120,7 @@ TEST(ArcLengthMetric, InvariantToPlatformPoseAndArmOffset) {
     const ArcLengthMetric metric_moved(robot_moved), metric_home(robot_home);
     const Eigen::Vector3d q = random_angles(rng);
     Eigen::MatrixXd G_moved(3, 3), G_home(3, 3);
-    MatArray dG_moved, dG_home;
+    std::vector<Eigen::MatrixXd> dG_moved, dG_home;
     metric_moved.tensor_derivatives(q, G_moved, dG_moved);
     metric_home.tensor_derivatives(q, G_home, dG_home);
     const double scale = metric_scale(moved);
@@ -197,7 +197,7 @@ TEST(PaperMobile3r, PositionMatchesEq17) {
     const PaperMobile3r robot(p);
     const Eigen::Vector3d q = random_angles(rng);
     TaskJet jet;
-    robot.evaluate(q, jet);
+    robot.task_map().evaluate(q, jet);
     const double r = wrist_radius(p, q);
     const Eigen::Vector3d platform(std::cos(q[0]) * r - p.d, std::sin(q[0]) * r,
                                    p.l2 * std::sin(q[1]) + p.l3 * std::sin(q[1] + q[2]) + p.h);
@@ -250,11 +250,11 @@ TEST(PaperMobile3r, DerivativesRotateWithPlatformHeading) {
         Eigen::AngleAxisd(moved.phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const Eigen::Vector3d q = random_angles(rng), v = random_vector(rng);
     TaskJet jet_moved, jet_home;
-    robot_moved.evaluate(q, jet_moved);
-    robot_home.evaluate(q, jet_home);
+    robot_moved.task_map().evaluate(q, jet_moved);
+    robot_home.task_map().evaluate(q, jet_home);
     TaskMat T_moved, T_home;
-    robot_moved.third_derivative_vv(q, v, T_moved);
-    robot_home.third_derivative_vv(q, v, T_home);
+    robot_moved.task_map().third_derivative_vv(q, v, T_moved);
+    robot_home.task_map().third_derivative_vv(q, v, T_home);
     const Eigen::Vector3d offset(moved.x, moved.y, moved.z);
     worst_p = std::max(
         worst_p,
@@ -281,7 +281,7 @@ TEST(PaperMobile3r, SecondDerivativesSymmetric) {
   for (int trial = 0; trial < kTrials; ++trial) {
     const PaperMobile3r robot(random_params(rng));
     TaskJet jet;
-    robot.evaluate(random_angles(rng), jet);
+    robot.task_map().evaluate(random_angles(rng), jet);
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j < 3; ++j) {
         ASSERT_LE((jet.dJ[k].col(j) - jet.dJ[j].col(k)).cwiseAbs().maxCoeff(), 1e-14)
@@ -309,7 +309,7 @@ TEST(ArcLengthMetric, TensorDerivativesMatchFiniteDifferences) {
     const ArcLengthMetric metric(robot);
     const Eigen::VectorXd q = random_angles(rng);
     Eigen::MatrixXd G(3, 3);
-    MatArray dG;
+    std::vector<Eigen::MatrixXd> dG;
     metric.tensor_derivatives(q, G, dG);
     ASSERT_LE(max_abs(G - tensor(metric, q)), 0.0) << "tensor_derivatives and tensor differ";
     const auto g = [&](const Eigen::VectorXd& x) { return Eigen::MatrixXd(tensor(metric, x)); };
@@ -335,7 +335,7 @@ TEST(ArcLengthMetric, TensorDerivativesMatchAutoDiffOfClosedForm) {
     for (int k = 0; k < 3; ++k) q_ad[k] = Ad(q[k], 3, k);
     const Eigen::Matrix<Ad, 3, 3> G_ad = closed_form_metric(q_ad, p.l2, p.l3);
     Eigen::MatrixXd G(3, 3);
-    MatArray dG;
+    std::vector<Eigen::MatrixXd> dG;
     metric.tensor_derivatives(q, G, dG);
     for (int k = 0; k < 3; ++k) {
       for (int i = 0; i < 3; ++i) {
@@ -361,11 +361,11 @@ TEST(Christoffel, FirstKindSymmetricAndEqualToPullbackFormula) {
     const ArcLengthMetric metric(robot);
     const Eigen::Vector3d q = random_angles(rng);
     Eigen::MatrixXd G(3, 3);
-    MatArray dG, gamma;
+    std::vector<Eigen::MatrixXd> dG, gamma;
     metric.tensor_derivatives(q, G, dG);
-    christoffel_first_kind(3, dG, gamma);
+    christoffel_first_kind(dG, gamma);
     TaskJet jet;
-    robot.evaluate(q, jet);
+    robot.task_map().evaluate(q, jet);
     const double scale = metric_scale(p);
     for (int m = 0; m < 3; ++m) {
       ASSERT_EQ(gamma[m].rows(), 3);
@@ -392,7 +392,7 @@ TEST(Christoffel, SecondKindIsMetricCompatible) {
     const ArcLengthMetric metric(robot);
     const Eigen::Vector3d q = random_regular_angles(rng, p, 0.1);
     Eigen::MatrixXd G(3, 3);
-    MatArray dG, gamma;
+    std::vector<Eigen::MatrixXd> dG, gamma;
     metric.tensor_derivatives(q, G, dG);
     ASSERT_TRUE(christoffel_second_kind(metric, q, gamma)) << "q = " << q.transpose();
     // ∂_k g_ij = Γˡ_ki g_lj + Γˡ_kj g_il.
@@ -425,7 +425,7 @@ TEST(Christoffel, GenericAccelerationMatchesPullback) {
     ASSERT_TRUE(metric.acceleration(q, v, a_pullback));
     ASSERT_TRUE(christoffel_acceleration(metric, q, v, a_generic));
     // An explicit −Γⁱ_kj v^k v^j from the second-kind symbols: a third route.
-    MatArray gamma;
+    std::vector<Eigen::MatrixXd> gamma;
     ASSERT_TRUE(christoffel_second_kind(metric, q, gamma));
     Eigen::VectorXd a_contracted(3);
     for (int i = 0; i < 3; ++i) a_contracted[i] = -v.dot(gamma[i] * v);
@@ -456,48 +456,6 @@ TEST(ArcLengthMetric, AccelerationTangentValueEqualsAcceleration) {
     ASSERT_TRUE(metric.acceleration(q, v, a));
     ASSERT_TRUE(metric.acceleration_tangent(q, v, dq, dv, a_tangent, da));
     ASSERT_LE((a_tangent - a).norm(), 1e-14 * (1.0 + a.norm())) << "q = " << q.transpose();
-  }
-}
-
-/// Forwards to a task map without overriding evaluate_3x3(): the TaskMap default, from the
-/// dynamic-size jet.
-class DynamicOnly final : public TaskMap {
- public:
-  explicit DynamicOnly(const TaskMap& map) : map_(map) {}
-  int dof() const override { return map_.dof(); }
-  int task_dim() const override { return map_.task_dim(); }
-  void evaluate(VecIn q, TaskJet& jet) const override { map_.evaluate(q, jet); }
-  void third_derivative_vv(VecIn q, VecIn v, TaskMat& T) const override {
-    map_.third_derivative_vv(q, v, T);
-  }
-
- private:
-  const TaskMap& map_;
-};
-
-TEST(PaperArmPoint, FixedSizeJetEqualsDynamicJet) {
-  // The arm's own fixed-size jet (the pullback kernels' input) against the dynamic jet through
-  // the TaskMap default, for every mass point on random (rotated) platforms.
-  std::mt19937 rng(35);
-  for (int trial = 0; trial < kTrials; ++trial) {
-    const PaperMobile3rParams p = random_params(rng);
-    const PaperMobile3r robot(p);
-    const Eigen::Vector3d q = random_angles(rng), v = random_vector(rng);
-    for (int i = 0; i < robot.mass_point_count(); ++i) {
-      const TaskMap& map = robot.mass_point(i);
-      TaskJet3 fixed, dynamic, no_third;
-      map.evaluate_3x3(q, &v, fixed);
-      DynamicOnly(map).evaluate_3x3(q, &v, dynamic);
-      map.evaluate_3x3(q, nullptr, no_third);
-      const double scale = 1.0 + dynamic.J.norm();
-      EXPECT_LE((fixed.J - dynamic.J).norm(), 1e-15 * scale) << "point " << i;
-      EXPECT_LE((fixed.T - dynamic.T).norm(), 1e-15 * (1.0 + dynamic.T.norm())) << "point " << i;
-      EXPECT_EQ(no_third.J, fixed.J);
-      for (int k = 0; k < 3; ++k) {
-        EXPECT_LE((fixed.dJ[k] - dynamic.dJ[k]).norm(), 1e-15 * scale) << "point " << i;
-        EXPECT_EQ(no_third.dJ[k], fixed.dJ[k]);
-      }
-    }
   }
 }
 
@@ -535,7 +493,7 @@ TEST(ArcLengthMetric, PullbackGeodesicHasZeroTaskAcceleration) {
     Eigen::VectorXd a(3);
     ASSERT_TRUE(metric.acceleration(q, v, a));
     TaskJet jet;
-    robot.evaluate(q, jet);
+    robot.task_map().evaluate(q, jet);
     Eigen::Vector3d h = Eigen::Vector3d::Zero();  // J̇ v
     for (int k = 0; k < 3; ++k) h += v[k] * (jet.dJ[k] * v);
     // d²f/dt² = J q̈ + J̇ q̇. Solving G a = −Jᵀ h leaves a residual of order ε cond(G) |h|.
@@ -562,7 +520,7 @@ TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
     const PaperMobile3r arm(p);
     double theta3 = tests::uniform(rng, -3.0, 3.0);
     while (std::abs(std::sin(theta3)) < 0.1) theta3 = tests::uniform(rng, -3.0, 3.0);
-    const tests::FixedElbow sphere(arm, theta3);
+    const tests::FixedElbow sphere(arm.task_map(), theta3);
     const ArcLengthMetric metric(sphere);
     ASSERT_EQ(metric.dimension(), 2);
     // Away from the poles of the sphere, where r = l2 c2 + l3 c23 (in [−ρ, ρ]) vanishes.
@@ -614,7 +572,7 @@ TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
 
   // The poles (wrist over the waist axis, r = 0) are singular for the sphere's coordinates.
   const PaperMobile3r arm{PaperMobile3rParams{}};
-  const tests::FixedElbow sphere(arm, std::numbers::pi - 2.0);
+  const tests::FixedElbow sphere(arm.task_map(), std::numbers::pi - 2.0);
   const ArcLengthMetric metric(sphere);
   Eigen::VectorXd a(2);
   const Eigen::Vector2d pole(0.3, 1.0), v(0.1, 0.2);
@@ -630,7 +588,7 @@ void expect_singular(const Metric& metric, const Eigen::Vector3d& q) {
   const Eigen::Vector3d v(0.3, -0.2, 0.5);
   Eigen::VectorXd a(3);
   Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3), da(3, 3);
-  MatArray gamma;
+  std::vector<Eigen::MatrixXd> gamma;
   EXPECT_FALSE(metric.acceleration(q, v, a)) << "q = " << q.transpose();
   EXPECT_FALSE(metric.acceleration_tangent(q, v, dq, dv, a, da)) << "q = " << q.transpose();
   EXPECT_FALSE(christoffel_acceleration(metric, q, v, a)) << "q = " << q.transpose();
@@ -641,7 +599,7 @@ void expect_regular(const Metric& metric, const Eigen::Vector3d& q) {
   const Eigen::Vector3d v(0.3, -0.2, 0.5);
   Eigen::VectorXd a(3);
   Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3), da(3, 3);
-  MatArray gamma;
+  std::vector<Eigen::MatrixXd> gamma;
   EXPECT_TRUE(metric.acceleration(q, v, a)) << "q = " << q.transpose();
   EXPECT_TRUE(metric.acceleration_tangent(q, v, dq, dv, a, da)) << "q = " << q.transpose();
   EXPECT_TRUE(christoffel_acceleration(metric, q, v, a)) << "q = " << q.transpose();

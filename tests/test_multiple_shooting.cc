@@ -169,7 +169,7 @@ TEST(MultipleShooting, LongMotionDefeatsSingleShootingButNotFourSegments) {
     ASSERT_TRUE(tests::away_from_singularities(c.robot.params(), q, 0.25)) << "i = " << i;
   }
   TaskJet jet;
-  c.robot.evaluate(q_start, jet);
+  c.robot.task_map().evaluate(q_start, jet);
   const Eigen::Vector3d guess_velocity = Eigen::Matrix3d(jet.J) * (q_goal - q_start);
   // |p0 + t w| = 2 (the shoulder is at the origin with d = h = 0): the smallest root t*.
   const Eigen::Vector3d start = jet.p;

@@ -62,7 +62,7 @@ struct StraightLine {
   Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), elbow); }
   Eigen::VectorXd qd(double t) const {
     TaskJet jet;
-    c.robot.evaluate(q(t), jet);
+    c.robot.task_map().evaluate(q(t), jet);
     return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
   }
   /// q̈ by central differences of the analytic q̇ (error ~ε^(2/3), independent of the metric).
@@ -103,13 +103,13 @@ TEST(PaperIk, ForwardOfInverseIsIdentity) {
     // A reachable target: the forward map of a configuration with θ1 facing it (r > 0).
     const Eigen::Vector3d q = tests::random_regular_angles(rng, p, 0.05);
     TaskJet jet;
-    robot.evaluate(q, jet);
+    robot.task_map().evaluate(q, jet);
     for (const char* elbow : {"up", "down"}) {
-      const IkResult ik = robot.inverse_kinematics(jet.p, {{"elbow", elbow}});
+      const IkResult ik = position_ik(robot, jet.p, {{"elbow", elbow}});
       ASSERT_TRUE(ik.ok) << ik.message;
       EXPECT_EQ(ik.q[2] > 0.0, std::string(elbow) == "up");
       TaskJet back;
-      robot.evaluate(ik.q, back);
+      robot.task_map().evaluate(ik.q, back);
       // Distances are O(5); atan2/acos are accurate to a few ulps, amplified by the lever arm.
       EXPECT_LE((Eigen::Vector3d(back.p) - Eigen::Vector3d(jet.p)).norm(), 1e-12)
           << "q = " << q.transpose() << ", elbow " << elbow;
@@ -121,11 +121,11 @@ TEST(PaperIk, AsWrittenIsOutOfReach) {
   // d = h = 1 as printed: the shoulder is at (−1, 0, 1) and P1, P2 lie 2.18947 and 2.0138 from
   // it, beyond l2 + l3 = 2.
   const PaperMobile3r robot{PaperMobile3rParams{}};
-  const IkResult ik1 = robot.inverse_kinematics(kP1, {{"elbow", "up"}});
+  const IkResult ik1 = position_ik(robot, kP1, {{"elbow", "up"}});
   EXPECT_FALSE(ik1.ok);
   EXPECT_NE(ik1.message.find("2.18947"), std::string::npos) << ik1.message;
   EXPECT_NE(ik1.message.find("reach"), std::string::npos) << ik1.message;
-  const IkResult ik2 = robot.inverse_kinematics(kP2, {{"elbow", "down"}});
+  const IkResult ik2 = position_ik(robot, kP2, {{"elbow", "down"}});
   EXPECT_FALSE(ik2.ok);
   EXPECT_NE(ik2.message.find("2.0138"), std::string::npos) << ik2.message;
   EXPECT_NE(ik2.message.find("reach"), std::string::npos) << ik2.message;
@@ -190,7 +190,7 @@ void check_straight_line_geodesic(const char* elbow) {
 
   // Measures: a straight task path at constant speed |P2 − P1|, so length L = |P2 − P1| and
   // energy = L² on t ∈ [0, 1].
-  const Eigen::MatrixXd task = task_points(c.robot, traj.q);
+  const Eigen::MatrixXd task = task_points(c.robot, 0, traj.q);
   const Measures m = compute_measures(c.metric, traj, task, q_goal);
   const double L = (kP2 - kP1).norm();
   record("straightness", m.straightness);
@@ -363,8 +363,8 @@ TEST(ShootingStatus, OverflowingStageIsReportedWithoutNaN) {
   p.l3 = 0.5;
   const PaperMobile3r robot(p);
   const ArcLengthMetric metric(robot);
-  const Eigen::VectorXd q_start = robot.inverse_kinematics(Eigen::Vector3d(0.8, 0.01, 0.0), {}).q;
-  const Eigen::VectorXd q_goal = robot.inverse_kinematics(Eigen::Vector3d(-0.8, 0.01, 0.0), {}).q;
+  const Eigen::VectorXd q_start = position_ik(robot, Eigen::Vector3d(0.8, 0.01, 0.0), {}).q;
+  const Eigen::VectorXd q_goal = position_ik(robot, Eigen::Vector3d(-0.8, 0.01, 0.0), {}).q;
   Shooting shooting(paper_options(), std::make_unique<Rk4>(400));
   const BvpResult r = shooting.solve(BvpProblem{&metric, q_start, q_goal, sample_times()});
   EXPECT_NE(r.status, SolveStatus::kConverged) << r.message;

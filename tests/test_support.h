@@ -18,6 +18,15 @@
 #include "metrics/arc_length.h"
 #include "robots/paper_mobile_3r.h"
 
+namespace geo {
+// The closed-form oracles' types, by their short names in the tests.
+using closed_form::Mat;
+using closed_form::TaskJet;
+using closed_form::TaskMap;
+using closed_form::TaskMat;
+using closed_form::Vec;
+}  // namespace geo
+
 namespace geo::tests {
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -104,7 +113,22 @@ auto central_difference4(const F& f, const Eigen::VectorXd& x, const Eigen::Vect
 }
 
 /// Selectors of a task map of the arm, for the derivative checks below.
-inline const TaskMap& end_effector(const PaperMobile3r& robot) { return robot; }
+inline const TaskMap& end_effector(const PaperMobile3r& robot) { return robot.task_map(); }
+
+}  // namespace geo::tests
+
+namespace geo {
+/// Closed-form IK of a position on the given branch (no seed: closed-form models ignore it).
+inline IkResult position_ik(const RobotModel& robot, const Eigen::VectorXd& p,
+                            const std::map<std::string, std::string>& branch = {}) {
+  IkTarget target;
+  target.position = p;
+  target.branch = branch;
+  return robot.inverse_kinematics(target, Eigen::VectorXd::Zero(robot.dof()));
+}
+}  // namespace geo
+
+namespace geo::tests {
 
 /// The worst error, over 200 random arms and configurations, of an exact derivative of the task
 /// map `select(robot)` against the central difference of `value(map, q)` along each joint;
@@ -225,7 +249,7 @@ struct PaperCase {
   ArcLengthMetric metric{robot};
 
   Eigen::VectorXd ik(const Eigen::Vector3d& p, const char* elbow) const {
-    const IkResult r = robot.inverse_kinematics(p, {{"elbow", elbow}});
+    const IkResult r = position_ik(robot, p, {{"elbow", elbow}});
     return r.ok ? Eigen::VectorXd(r.q) : Eigen::VectorXd();
   }
 };
@@ -263,28 +287,32 @@ class FixedElbow final : public TaskMap {
 /// The paper's arm with the elbow locked at θ3 as a two-joint robot carrying the arm's point
 /// masses (link 1's end, elbow, end effector), so that the kinetic-energy metric takes its
 /// general (not 3×3) code path; its G is the (θ1, θ2) block of the 3R arm's. No IK.
-class LockedElbowArm final : public RobotModel {
+class LockedElbowArm final : public closed_form::ClosedFormRobot {
  public:
   LockedElbowArm(const PaperMobile3rParams& params, double theta3)
       : arm_(params),
-        points_{FixedElbow(arm_.mass_point(0), theta3), FixedElbow(arm_.mass_point(1), theta3),
-                FixedElbow(arm_, theta3)} {}
+        points_{FixedElbow(*arm_.point_masses()[0].map, theta3),
+                FixedElbow(*arm_.point_masses()[1].map, theta3),
+                FixedElbow(arm_.task_map(), theta3)} {}
   LockedElbowArm(const LockedElbowArm&) = delete;
   LockedElbowArm& operator=(const LockedElbowArm&) = delete;
 
   std::string_view name() const override { return "locked_elbow_arm"; }
-  int dof() const override { return 2; }
+  const std::vector<JointInfo>& joints() const override { return joints_; }
+  const std::vector<std::string>& frames() const override { return frames_; }
   const TaskMap& task_map() const override { return points_[2]; }
-  std::map<std::string, std::vector<std::string>> ik_branches() const override { return {}; }
-  IkResult inverse_kinematics(VecIn, const std::map<std::string, std::string>&) const override {
-    return {false, {}, "no IK"};
+  IkResult inverse_kinematics(const IkTarget&, VecIn) const override {
+    return {false, {}, 0.0, "no IK"};
   }
-  int mass_point_count() const override { return 3; }
-  const TaskMap& mass_point(int i) const override { return points_[static_cast<size_t>(i)]; }
+  std::vector<closed_form::PointMass> point_masses() const override {
+    return {{&points_[0], "link1_end"}, {&points_[1], "elbow"}, {&points_[2], "end_effector"}};
+  }
 
  private:
   PaperMobile3r arm_;
   std::array<FixedElbow, 3> points_;
+  std::vector<JointInfo> joints_{{"theta1"}, {"theta2"}};
+  std::vector<std::string> frames_{"end_effector"};
 };
 
 inline double max_abs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }

@@ -216,7 +216,7 @@ void check_connection(const Metric& metric, unsigned seed) {
     const Eigen::VectorXd q = random_regular_wheels(rng);
     const Eigen::VectorXd v = Eigen::Vector2d(uniform(rng, -1, 1), uniform(rng, -1, 1));
     Eigen::MatrixXd G(2, 2);
-    MatArray dG;
+    std::vector<Eigen::MatrixXd> dG;
     metric.tensor_derivatives(q, G, dG);
     ASSERT_EQ(Eigen::Matrix2d(G), tensor(metric, q));
     const auto g = [&](const Eigen::VectorXd& x) {
@@ -285,7 +285,7 @@ TEST(WheelMetrics, PaperWheelMetricCompatibility) {
   for (int trial = 0; trial < kTrials; ++trial) {
     const Eigen::Vector2d q = random_wheels(rng);
     Eigen::MatrixXd G(2, 2);
-    MatArray dG, gamma;
+    std::vector<Eigen::MatrixXd> dG, gamma;
     w.paper.tensor_derivatives(q, G, dG);
     ASSERT_TRUE(christoffel_second_kind(w.paper, q, gamma));
     for (int k = 0; k < 2; ++k)
@@ -313,7 +313,7 @@ TEST(DifferentialDrive, InverseKinematicsRoundTrip) {
       drive.evaluate(q, jet);
       const bool forward = q[0] + q[1] > 0.0;
       const IkResult ik =
-          drive.inverse_kinematics(jet.p, {{"direction", forward ? "forward" : "backward"}});
+          position_ik(drive, jet.p, {{"direction", forward ? "forward" : "backward"}});
       ASSERT_TRUE(ik.ok) << ik.message;
       EXPECT_NEAR(ik.q[0] + ik.q[1], q[0] + q[1], 1e-13);
       // θr − θl is recovered modulo the period 2π b / r of Φ; nearest_equivalent restores it.
@@ -323,7 +323,7 @@ TEST(DifferentialDrive, InverseKinematicsRoundTrip) {
       EXPECT_NEAR(shifts, std::round(shifts), 1e-12);
       // The other branch reaches the same point with the opposite s.
       const IkResult other =
-          drive.inverse_kinematics(jet.p, {{"direction", forward ? "backward" : "forward"}});
+          position_ik(drive, jet.p, {{"direction", forward ? "backward" : "forward"}});
       ASSERT_TRUE(other.ok);
       EXPECT_NEAR(other.q[0] + other.q[1], -(q[0] + q[1]), 1e-13);
       TaskJet jet_other;
@@ -333,10 +333,10 @@ TEST(DifferentialDrive, InverseKinematicsRoundTrip) {
   }
   // The default branch is forward.
   const DifferentialDrive drive(kUnit);
-  const IkResult ik = drive.inverse_kinematics(Eigen::Vector2d(0.3, -0.4), {});
+  const IkResult ik = position_ik(drive, Eigen::Vector2d(0.3, -0.4), {});
   ASSERT_TRUE(ik.ok);
   EXPECT_NEAR(ik.q[0] + ik.q[1], 1.0, 1e-15);
-  const IkResult origin = drive.inverse_kinematics(Eigen::Vector2d(0.0, 0.0), {});
+  const IkResult origin = position_ik(drive, Eigen::Vector2d(0.0, 0.0), {});
   EXPECT_FALSE(origin.ok);
   EXPECT_NE(origin.message.find("heading"), std::string::npos) << origin.message;
   EXPECT_NE(origin.message.find("singular"), std::string::npos) << origin.message;
@@ -480,14 +480,14 @@ void check_straight_drive(const DifferentialDriveParams& p, const Eigen::Vector2
   Eigen::VectorXd previous = q0;
   for (int i = 0; i < kSamples; ++i) {
     const double t = exact.trajectory.t[static_cast<size_t>(i)];
-    const IkResult ik = w.drive.inverse_kinematics(p0 + t * (p1 - p0), {{"direction", "forward"}});
+    const IkResult ik = position_ik(w.drive, p0 + t * (p1 - p0), {{"direction", "forward"}});
     ASSERT_TRUE(ik.ok) << ik.message;
     previous = w.drive.nearest_equivalent(ik.q, previous);
     worst_q =
         std::max(worst_q, (exact.trajectory.q.row(i).transpose() - previous).cwiseAbs().maxCoeff());
   }
   const Measures m_exact =
-      compute_measures(w.exact, exact.trajectory, task_points(w.drive, exact.trajectory.q), q1);
+      compute_measures(w.exact, exact.trajectory, task_points(w.drive, 0, exact.trajectory.q), q1);
   record("exact_worst_q", worst_q);
   record("exact_straightness", m_exact.straightness);
   EXPECT_LE(worst_q, 1e-8);
@@ -498,7 +498,7 @@ void check_straight_drive(const DifferentialDriveParams& p, const Eigen::Vector2
   const BvpResult paper = shoot(w.paper, q0, q1);
   ASSERT_EQ(paper.status, SolveStatus::kConverged) << paper.message;
   const Measures m_paper =
-      compute_measures(w.paper, paper.trajectory, task_points(w.drive, paper.trajectory.q), q1);
+      compute_measures(w.paper, paper.trajectory, task_points(w.drive, 0, paper.trajectory.q), q1);
   record("paper_straightness", m_paper.straightness);
   record("paper_speed_variation", m_paper.speed_variation);
   EXPECT_LE(m_paper.speed_variation, 1e-6);  // still a geodesic of its own metric
@@ -563,7 +563,7 @@ TEST(WheelConfig, RejectsNonPositiveRadiusAndTrack) {
     Params params(node, "robot", nullptr);
     params.string("model");
     try {
-      robot_registry().find("differential_drive", "robot.model").make(params);
+      robot_registry().find("differential_drive", "robot.model").make(params, "");
       ADD_FAILURE() << "accepted " << text;
     } catch (const ConfigError& e) {
       EXPECT_EQ(e.path(), field) << e.what();
