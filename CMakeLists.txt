@@ -31,6 +31,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   endif()
 endif()
 set(Boost_NO_WARN_NEW_VERSIONS ON)
+set(COAL_DISABLE_HPP_FCL_WARNINGS ON)
 find_package(pinocchio 3.9 REQUIRED)
 find_package(example-robot-data REQUIRED)
 

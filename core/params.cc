@@ -96,6 +96,12 @@ std::string join_alternatives(const std::vector<std::string>& names) {
   return out;
 }
 
+std::vector<std::string> Params::keys() const {
+  std::vector<std::string> out;
+  for (const auto& item : node_.items()) out.push_back(item.key());
+  return out;
+}
+
 Params::Params(const nlohmann::json& node, std::string path, nlohmann::json* filled)
     : node_(node), path_(std::move(path)), filled_(filled) {
   if (!node_.is_object()) {

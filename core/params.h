@@ -55,6 +55,13 @@ class Params {
   /// The raw JSON at `key` (required), marked as used; for arrays the caller walks itself.
   const nlohmann::json& raw(const std::string& key);
 
+  /// The keys of the object, in order (none is marked as used).
+  std::vector<std::string> keys() const;
+  /// A reader of another object `node` (which must outlive it) at this object's path, recording
+  /// into the same filled config: for objects assembled from several sources (a built-in robot
+  /// file with the config's overrides).
+  Params reread(const nlohmann::json& node) const { return Params(node, path_, filled_); }
+
   /// Throws on any key that no getter asked for, listing the accepted ones.
   void finish() const;
 

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "metrics/inertial.h"
 #include "metrics/pullback.h"
 
 namespace geo {

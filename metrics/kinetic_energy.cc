@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "metrics/inertial.h"
 #include "metrics/pullback.h"
 
 namespace geo {
@@ -152,9 +153,7 @@ KineticEnergyMetric::KineticEnergyMetric(const closed_form::ClosedFormRobot& rob
 
 std::unique_ptr<Metric> KineticEnergyMetric::from_params(Params& params, const RobotModel& robot) {
   const auto* closed = dynamic_cast<const closed_form::ClosedFormRobot*>(&robot);
-  if (closed == nullptr)
-    throw ConfigError(params.field("type"), "kinetic_energy: robot model " +
-                                                std::string(robot.name()) + " is not supported");
+  if (closed == nullptr) return InertialMetric::kinetic_energy_from_params(params, robot);
   const auto count = static_cast<int>(closed->point_masses().size());
   if (count == 0) throw ConfigError(params.path(), mass_error(*closed, Eigen::VectorXd()));
   const Eigen::VectorXd masses =

@@ -1,4 +1,5 @@
 #include "metrics/arc_length.h"
+#include "metrics/inertial.h"
 #include "metrics/kinetic_energy.h"
 #include "metrics/metric.h"
 #include "metrics/paper_wheel.h"
@@ -10,12 +11,19 @@ const MetricRegistry& metric_registry() {
       "metric",
       {
           {"arc_length",
-           "pullback JᵀJ of the task point's Euclidean metric (eq 18); geodesics are straight "
-           "task-space lines; param singular_rcond",
+           "pullback JᵀJ of a frame's position (eq 18); geodesics are straight task-space lines "
+           "where J is square; params frame (default the tip), regularization (λ: G + λI, needed "
+           "on more than 3 joints), singular_rcond",
            &ArcLengthMetric::from_params},
+          {"pose",
+           "pullback J_vᵀJ_v + w² J_ωᵀJ_ω of a frame's pose (multibody robots); on 6 joints its "
+           "geodesics are the position line with slerp; params frame, orientation_weight (w, "
+           "m/rad, default 1), regularization (needed on more than 6 joints), singular_rcond",
+           &InertialMetric::pose_from_params},
           {"kinetic_energy",
-           "mass matrix Σ mᵢ JᵢᵀJᵢ of the robot's point masses (assumption e); geodesics are "
-           "free motions; params masses (one per mass point, default 1), singular_rcond",
+           "the mass matrix: the model's inertias and armature (CRBA; spray by ABA), or the "
+           "closed-form models' point masses (assumption e); geodesics are free motions; params "
+           "masses (closed-form models), regularization, singular_rcond",
            &KineticEnergyMetric::from_params},
           {"paper_wheel",
            "the paper's wheel metric, eq (16) as printed: (r²/4)(1 + (r s / b)²) I, s = θr + θl, "

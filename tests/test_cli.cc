@@ -252,7 +252,8 @@ const BadInput kBadInputs[] = {
     // Unknown names: the message lists the valid ones.
     {"unknown_robot_model",
      set("/robot/model", "puma"),
-     {"robot.model: unknown robot model \"puma\"; expected \"paper_mobile_3r\""}},
+     {"robot.model: unknown robot model \"puma\"; expected \"urdf\", \"dh\", \"chain\", "
+      "\"puma560\""}},
     {"unknown_metric",
      set("/metric/type", "riemann"),
      {"metric.type: unknown metric \"riemann\"; expected \"arc_length\""}},
