@@ -10,10 +10,13 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
+#include "experiments/inspect.h"
 #include "experiments/report.h"
 #include "metrics/metric.h"
 #include "robots/robot_model.h"
@@ -145,6 +148,55 @@ int report_command(const std::vector<std::string>& result_paths, const std::stri
   return kExitOk;
 }
 
+/// "0.1, -0.2,0.3" → the numbers; false with `error` set on a bad list.
+bool parse_numbers(const std::string& text, const char* option, Eigen::VectorXd* out,
+                   std::string* error) {
+  std::vector<double> numbers;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      numbers.push_back(std::stod(item, &used));
+      if (item.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      *error = std::string(option) + ": expected comma-separated numbers, got \"" + text + "\"";
+      return false;
+    }
+  }
+  if (numbers.empty()) {
+    *error = std::string(option) + ": expected comma-separated numbers";
+    return false;
+  }
+  *out =
+      Eigen::Map<const Eigen::VectorXd>(numbers.data(), static_cast<Eigen::Index>(numbers.size()));
+  return true;
+}
+
+/// `geodesic inspect`: G, its condition, the frame pose and the acceleration at one state.
+int inspect_command(const std::string& config_path, const std::string& joints,
+                    const std::string& velocity) {
+  std::ifstream in(config_path);
+  if (!in) return invalid(config_path + ": cannot open the config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  Eigen::VectorXd q, v;
+  std::string error;
+  if (!parse_numbers(joints, "--joints", &q, &error)) return invalid(error);
+  if (!velocity.empty() && !parse_numbers(velocity, "--velocity", &v, &error))
+    return invalid(error);
+  nlohmann::json out;
+  try {
+    const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
+    out = geo::inspect(geo::parse_config(text.str(), config_path), base_dir, q,
+                       velocity.empty() ? std::nullopt : std::optional<Eigen::VectorXd>(v));
+  } catch (const geo::ConfigError& e) {
+    return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());
+  }
+  std::cout << out.dump(1) << std::endl;
+  return std::cout ? kExitOk : kExitFailure;
+}
+
 template <class RegistryT>
 void list_registry(const RegistryT& registry, const char* heading) {
   std::cout << heading << ":\n";
@@ -176,6 +228,15 @@ int main(int argc, char** argv) {
   report->add_option("results", result_paths, "result files (JSON) of geodesic run")->required();
   report->add_option("--out,-o", report_out, "Markdown file (default - : stdout)");
 
+  std::string inspect_config, inspect_joints, inspect_velocity;
+  CLI::App* inspect = app.add_subcommand(
+      "inspect", "print G, its condition number, the frame pose and the acceleration at a state");
+  inspect->add_option("config", inspect_config, "experiment config (its robot and metric)")
+      ->required();
+  inspect->add_option("--joints,-q", inspect_joints, "joint coordinates, \"q1,...,qn\"")
+      ->required();
+  inspect->add_option("--velocity,-v", inspect_velocity, "joint velocities, \"v1,...,vn\"");
+
   CLI::App* list =
       app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
 
@@ -188,6 +249,7 @@ int main(int argc, char** argv) {
   }
   if (run->parsed()) return run_command(config_path, out_path, quiet, verbose);
   if (report->parsed()) return report_command(result_paths, report_out);
+  if (inspect->parsed()) return inspect_command(inspect_config, inspect_joints, inspect_velocity);
   if (list->parsed()) {
     list_registry(geo::robot_registry(), "robot models");
     list_registry(geo::metric_registry(), "metrics");

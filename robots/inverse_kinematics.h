@@ -62,7 +62,9 @@ struct IkOutcome {
 /// within the limits, or a target out of reach). It is local: from a seed far from every solution
 /// it may end in such a minimum, and callers wanting a global answer restart from other seeds.
 /// A failure's message names the residual reached:
-///   "IK did not converge: residual 3.1e-04 m after 500 iterations".
+///   "IK did not converge: residual 3.1e-04 m after 500 iterations",
+///   "IK did not converge: residual 2.0e-01 (position 2.0e-01 m, rotation 1.4e-02 rad) after 41
+///   iterations (no step decreases the error: …)" for a pose target that stalled.
 ///
 /// `data` must be pinocchio::Data(model); it is the workspace. Throws std::invalid_argument when
 /// model.nq != model.nv, the seed has not nq entries or is not finite, the frame does not exist,

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -226,6 +227,11 @@ std::unique_ptr<RobotModel> MultibodyRobot::urdf_from_params(Params& params,
   const std::string base = params.string("base", "");
   const std::filesystem::path path = urdf_path(params, file, base_dir);
   const std::string name = params.string("name", path.stem().string());
+  std::optional<pinocchio::SE3> tool;
+  if (params.has("tool")) {
+    Params tool_params = params.object("tool");
+    tool = placement(tool_params);
+  }
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw ConfigError(params.field("file"), "cannot open the URDF file " + path.string());
@@ -240,7 +246,18 @@ std::unique_ptr<RobotModel> MultibodyRobot::urdf_from_params(Params& params,
     const bool about_base = !base.empty() && what.find("\"" + base + "\"") != std::string::npos;
     throw ConfigError(params.field(about_tip ? "tip" : about_base ? "base" : "file"), what);
   }
-  return std::make_unique<MultibodyRobot>(name, chain.model, chain.model.frames[chain.tip].name);
+  if (!tool) {
+    return std::make_unique<MultibodyRobot>(name, chain.model, chain.model.frames[chain.tip].name);
+  }
+  // A fixed tool on the tip: the frame "tool", the tip's placement composed with `tool`.
+  if (chain.model.existFrame("tool")) {
+    throw ConfigError(params.field("tool"), "the URDF has a frame \"tool\" already");
+  }
+  const pinocchio::Frame& tip_frame = chain.model.frames[chain.tip];
+  chain.model.addFrame(pinocchio::Frame("tool", tip_frame.parentJoint, chain.tip,
+                                        tip_frame.placement * *tool, pinocchio::OP_FRAME),
+                       false);
+  return std::make_unique<MultibodyRobot>(name, chain.model, "tool");
 }
 
 std::unique_ptr<RobotModel> MultibodyRobot::dh_from_params(Params& params,

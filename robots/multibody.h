@@ -28,9 +28,10 @@ class MultibodyRobot final : public RobotModel {
   MultibodyRobot(const MultibodyRobot&) = delete;
   MultibodyRobot& operator=(const MultibodyRobot&) = delete;
 
-  /// `{"model": "urdf", "file", "tip", "base"}`: a serial chain of a URDF file (`file` relative
-  /// to `base_dir`, else to robots/; `package://example-robot-data/...` in the installed
-  /// example-robot-data).
+  /// `{"model": "urdf", "file", "tip", "base", "tool", "name"}`: a serial chain of a URDF file
+  /// (`file` relative to `base_dir`, else to robots/; `package://example-robot-data/...` in the
+  /// installed example-robot-data) from link `base` (default the root) to frame `tip`; with
+  /// `tool` ({xyz, rpy}), a frame "tool" fixed at that placement on the tip becomes the tip.
   static std::unique_ptr<RobotModel> urdf_from_params(Params& params, const std::string& base_dir);
   /// `{"model": "dh", "convention", "links", "base", "tool", "tip"}`: a DH table.
   static std::unique_ptr<RobotModel> dh_from_params(Params& params, const std::string& base_dir);

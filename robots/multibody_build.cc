@@ -95,8 +95,9 @@ std::string link_error(const DhLink& link, std::size_t i) {
                                                           {"motor_inertia", link.motor_inertia},
                                                           {"gear_ratio", link.gear_ratio}};
   for (const auto& [field, value] : finite_fields) {
-    if (!std::isfinite(value))
+    if (!std::isfinite(value)) {
       return link_field(i, field) + ": not finite (" + to_text(value) + ")";
+    }
   }
   if (std::isnan(link.lower) || link.lower == kInf) {
     return link_field(i, "lower") + ": must be a number below +inf (" + to_text(link.lower) + ")";
@@ -123,13 +124,13 @@ std::string link_error(const DhLink& link, std::size_t i) {
   return {};
 }
 
-/// The constant part of a row's transform: B_i (standard) or C_i (modified, without the
-/// Rx(α_{i−1}) Tx(a_{i−1}) prefix); see build_dh_model.
+/// Standard DH: B_i, the constant part of A_i = M_i(q_i) · B_i (see build_dh_model).
 pinocchio::SE3 standard_link_transform(const DhLink& link) {
   const bool revolute = link.type == DhLink::Type::kRevolute;
   return rot_z(revolute ? link.offset : link.theta) * trans_z(revolute ? link.d : link.offset) *
          trans_x(link.a) * rot_x(link.alpha);
 }
+/// Modified DH: Rx(α_{i−1}) Tx(a_{i−1}) C_i, the constant part of A_i = (Rx Tx C_i) · M_i(q_i).
 pinocchio::SE3 modified_joint_transform(const DhLink& link) {
   const bool revolute = link.type == DhLink::Type::kRevolute;
   return rot_x(link.alpha) * trans_x(link.a) * rot_z(revolute ? link.offset : link.theta) *
