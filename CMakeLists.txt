@@ -67,7 +67,9 @@ add_executable(geodesic experiments/main.cc)
 target_link_libraries(geodesic PRIVATE geo_core CLI11::CLI11)
 target_compile_options(geodesic PRIVATE ${GEO_WARNINGS})
 
-add_executable(geo_bench bench/bench_geodesic.cc)
+# Every bench/*.cc goes into one Google Benchmark binary.
+file(GLOB GEO_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cc)
+add_executable(geo_bench ${GEO_BENCH_SOURCES})
 target_link_libraries(geo_bench PRIVATE geo_core benchmark::benchmark)
 
 enable_testing()

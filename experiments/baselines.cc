@@ -139,15 +139,16 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
   const auto branch = ik_branch_of(robot, q_start, &why);
   if (!branch) return failed(SolveStatus::kInvalidInput, why);
 
-  const Eigen::VectorXd p0 = robot.frame_position(q_start, 0);
-  const Eigen::VectorXd dp = robot.frame_position(q_goal, 0) - p0;
+  const int frame = std::max(metric.frame(), 0);  // the frame whose line this is
+  const Eigen::VectorXd p0 = robot.frame_position(q_start, frame);
+  const Eigen::VectorXd dp = robot.frame_position(q_goal, frame) - p0;
   // The rotation R(t) = R0 exp(t [θ]×) about the fixed axis θ / |θ|, and its world rate R0 θ.
   Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
   Eigen::AngleAxisd turn(0.0, Eigen::Vector3d::UnitZ());
   Eigen::VectorXd xi = dp;  // the line's constant task velocity
   if (pose) {
-    R0 = robot.frame_rotation(q_start, 0);
-    turn = Eigen::AngleAxisd(R0.transpose() * robot.frame_rotation(q_goal, 0));
+    R0 = robot.frame_rotation(q_start, frame);
+    turn = Eigen::AngleAxisd(R0.transpose() * robot.frame_rotation(q_goal, frame));
     xi.resize(6);
     xi << dp, R0 * (turn.angle() * turn.axis());
   }
@@ -161,6 +162,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
   Eigen::VectorXd q_prev = q_start, qd_prev(n), qdd(n), qddd(n);
   const auto data = metric.make_data();
   IkTarget target;
+  target.frame = frame;
   target.branch = *branch;
   for (Eigen::Index i = 0; i < m; ++i) {
     const double ti = t[static_cast<size_t>(i)];
@@ -171,13 +173,14 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
     const IkResult ik = robot.inverse_kinematics(target, q_prev);
     if (!ik.ok) return failed(SolveStatus::kInvalidInput, at.str() + "IK fails: " + ik.message);
     const Eigen::VectorXd q = robot.nearest_equivalent(ik.q, q_prev);
-    const double miss = (robot.frame_position(q, 0) - target.position).cwiseAbs().maxCoeff();
+    const double miss = (robot.frame_position(q, frame) - target.position).cwiseAbs().maxCoeff();
     if (!(miss <= 1e-9 * (1.0 + target.position.cwiseAbs().maxCoeff()))) {
       std::ostringstream msg;
       msg << at.str() << "IK misses the line point by " << miss;
       return failed(SolveStatus::kInvalidInput, msg.str());
     }
-    const Eigen::MatrixXd J = pose ? robot.frame_twist_jacobian(q, 0) : robot.frame_jacobian(q, 0);
+    const Eigen::MatrixXd J =
+        pose ? robot.frame_twist_jacobian(q, frame) : robot.frame_jacobian(q, frame);
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
     const double rcond = lu_rcond(J, lu);
     if (!(rcond >= kJacobianRcond)) {

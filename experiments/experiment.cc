@@ -158,8 +158,8 @@ void require_within_limits(const RobotModel& robot, const Params& params,
   if (limit_excursion(robot, q.transpose(), &j, &row) > 0.0) {
     const auto [lower, upper] = robot.joint_limits();
     std::ostringstream msg;
-    msg << "joint " << j << " = " << q[j] << " is outside the robot's limits [" << lower[j] << ", "
-        << upper[j] << "]";
+    msg << "joint " << j << " (" << robot.joints()[static_cast<size_t>(j)].name << ") = " << q[j]
+        << " is outside the robot's limits [" << lower[j] << ", " << upper[j] << "]";
     throw ConfigError(params.path(), msg.str());
   }
 }
@@ -560,7 +560,8 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     const double excursion = limit_excursion(*ex.robot, traj.q, &joint, &sample);
     if (excursion > 1e-9) {
       std::ostringstream msg;
-      msg << "; but joint " << joint << " leaves its limits by " << excursion
+      msg << "; but joint " << joint << " (" << ex.robot->joints()[static_cast<size_t>(joint)].name
+          << ") leaves its limits by " << excursion
           << " at t = " << traj.t[static_cast<size_t>(sample)];
       out.bvp.status = SolveStatus::kLimitsViolated;
       out.bvp.message += msg.str();
@@ -595,6 +596,9 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
   doc["code_version"] = code_version();
   doc["machine"] = machine_description();
   doc["created"] = utc_timestamp();
+  json names = json::array();
+  for (const JointInfo& joint : ex.robot->joints()) names.push_back(joint.name);
+  doc["joint_names"] = names;
   doc["q_start"] = vector_json(ex.q_start);
   doc["q_goal"] = vector_json(ex.q_goal);
   doc["reference"] = ex.reference_note;

@@ -207,8 +207,7 @@ std::unique_ptr<Metric> ArcLengthMetric::from_params(Params& params, const Robot
   if (const auto* closed = dynamic_cast<const closed_form::ClosedFormRobot*>(&robot)) {
     return make(params, closed->task_map(), "arc_length");
   }
-  throw ConfigError(params.field("type"),
-                    "arc_length: robot model " + std::string(robot.name()) + " is not supported");
+  return InertialMetric::arc_length_from_params(params, robot);
 }
 
 std::unique_ptr<ArcLengthMetric> ArcLengthMetric::make(Params& params, const TaskMap& task,

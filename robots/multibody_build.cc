@@ -263,16 +263,18 @@ pinocchio::Model build_dh_model(const DhTable& table) {
 
 UrdfChain load_urdf_chain(const std::string& path, const std::string& base,
                           const std::string& tip) {
-  const std::string context = "load_urdf_chain(\"" + path + "\"): ";
+  // The file's problems name the file; the others name the link, frame or joint (callers know
+  // the file, and wrap the message with the field it is about).
+  const std::string file = "URDF file \"" + path + "\": ";
   std::error_code filesystem_error;
   if (!std::filesystem::is_regular_file(path, filesystem_error)) {
-    throw std::invalid_argument(context + "no such file");
+    throw std::invalid_argument(file + "no such file");
   }
   pinocchio::Model file_model;
   try {
     pinocchio::urdf::buildModel(path, file_model);
   } catch (const std::exception& e) {
-    throw std::invalid_argument(context + "cannot parse the URDF file: " + e.what());
+    throw std::invalid_argument(file + "cannot parse: " + e.what());
   }
 
   // The base link (the root link is the parser's first BODY frame) and the tip frame.
@@ -280,14 +282,14 @@ UrdfChain load_urdf_chain(const std::string& path, const std::string& base,
       base.empty() ? find_frame(file_model, file_model.frames.at(1).name, pinocchio::BODY)
                    : find_frame(file_model, base, pinocchio::BODY);
   if (!base_frame) {
-    throw std::invalid_argument(context + "unknown link \"" + base + "\"; expected one of " +
+    throw std::invalid_argument("unknown link \"" + base + "\"; expected one of " +
                                 frame_names(file_model, pinocchio::BODY));
   }
   const std::optional<pinocchio::FrameIndex> tip_frame =
       tip.empty() ? std::nullopt : find_frame(file_model, tip, kAnyFrame);
   if (!tip_frame) {
     throw std::invalid_argument(
-        context + (tip.empty() ? "the tip frame is required" : "unknown frame \"" + tip + "\"") +
+        (tip.empty() ? "the tip frame is required" : "unknown frame \"" + tip + "\"") +
         "; expected one of " + frame_names(file_model, kAnyFrame));
   }
   const std::string base_name = file_model.frames[*base_frame].name;
@@ -298,19 +300,18 @@ UrdfChain load_urdf_chain(const std::string& path, const std::string& base,
       file_model.supports[file_model.frames[*tip_frame].parentJoint];
   const auto base_in_support = std::find(support.begin(), support.end(), base_joint);
   if (base_in_support == support.end()) {
-    throw std::invalid_argument(context + "tip frame \"" + tip + "\" is not below base link \"" +
-                                base_name + "\"");
+    throw std::invalid_argument("tip frame \"" + tip + "\" is not below base link \"" + base_name +
+                                "\"");
   }
   const std::vector<pinocchio::JointIndex> kept(base_in_support + 1, support.end());
   if (kept.empty()) {
-    throw std::invalid_argument(context + "tip frame \"" + tip +
-                                "\" is rigidly fixed to base link \"" + base_name +
-                                "\": no joint between them");
+    throw std::invalid_argument("tip frame \"" + tip + "\" is rigidly fixed to base link \"" +
+                                base_name + "\": no joint between them");
   }
   for (const pinocchio::JointIndex j : kept) {
     const pinocchio::JointModel joint = one_angle_joint(file_model.joints[j]);
     if (joint.nq() != 1 || joint.nv() != 1) {
-      throw std::invalid_argument(context + "joint \"" + file_model.names[j] + "\" (" +
+      throw std::invalid_argument("joint \"" + file_model.names[j] + "\" (" +
                                   file_model.joints[j].shortname() +
                                   ") is not a revolute, continuous or prismatic joint");
     }
@@ -324,7 +325,7 @@ UrdfChain load_urdf_chain(const std::string& path, const std::string& base,
   try {
     pinocchio::buildReducedModel(file_model, locked, q_neutral, reduced);
   } catch (const std::exception& e) {
-    throw std::invalid_argument(context + "cannot lock the joints off the path: " + e.what());
+    throw std::invalid_argument(std::string("cannot lock the joints off the path: ") + e.what());
   }
 
   // Rebuild the reduced model joint by joint with one-angle joints, in the base link's frame.

@@ -122,10 +122,12 @@ struct UrdfChain {
 /// joint's placement are expressed in it, so oM(base) = identity, and gravity is rotated into it
 /// (g_base = baseRworldᵀ g). Every frame of the file is kept.
 ///
-/// Throws std::invalid_argument naming the problem: a missing or unparsable file (with the path),
-/// an unknown base link or tip frame (with the valid names: `unknown frame "foo"; expected one of
+/// Throws std::invalid_argument naming the problem: a missing or unparsable file (with the path:
+/// `URDF file "robot.urdf": no such file`, `URDF file "robot.urdf": cannot parse: …`), an unknown
+/// base link or tip frame (with the valid names: `unknown frame "foo"; expected one of
 /// panda_link0, panda_joint1, …`), a tip not below the base, a tip rigidly fixed to the base, or a
-/// joint on the path that is not revolute, continuous or prismatic.
+/// joint on the path that is not revolute, continuous or prismatic. Only the file's problems name
+/// the file: callers know it, and say which of their fields the others are about.
 UrdfChain load_urdf_chain(const std::string& path, const std::string& base, const std::string& tip);
 
 /// A generated spatial n-link chain (n >= 1) for scaling studies: a standard-DH table of n revolute

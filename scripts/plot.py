@@ -1,20 +1,52 @@
 #!/usr/bin/python3
-"""Turns geodesic workbench result files into PNG figures like the paper's.
+"""Turns geodesic workbench result files into figures like the paper's (PNG by default).
 
 Usage: /usr/bin/python3 scripts/plot.py RESULT.json [RESULT.json ...] [--out DIR]
+                                        [--format png|pdf|svg]
 
 Per result file (figures are named after the result's top-level "name"):
   robot model "differential_drive"   <name>_wheels.png         Figure 3: θr, θl and derivatives
                                       <name>_wheels_compare.png  the same, all runs overlaid
                                       <name>_platform_path.png   platform (X, Y) path, all runs
-  any other robot model              <name>_joints.png          Figure 5: θ1..θn and derivatives
-                                      <name>_joints_compare.png  the same, all runs overlaid
+  any other robot model              <name>_joints.png          Figure 5: the joints and their
+                                                                 derivatives (layout by n below)
+                                      <name>_joints_compare.png  the same, all runs
                                       <name>_ee_path.png         Figure 4: end-effector path (3D)
   any run with "sweep_of"            <name>_frontier.png        reference_error vs runtime_s
 The *_compare figures are written only when two or more runs carry a trajectory (at most 8 are
 overlaid). The default run (the single-run figures, drawn solid in the overlays) is the first
 converged run with a trajectory, preferring runs outside any sweep.
 
+The joint figures by the number of joints n:
+  n <= 3        the paper's layout: _joints has four panels (angle, velocity, acceleration,
+                jerk) with one line per joint θ1..θn; _joints_compare has a row per derivative
+                and a column per joint, one line per run.
+  4 <= n <= 12  small multiples: one row per joint, one column per derivative (q, velocity,
+                acceleration, jerk), a shared t axis and a y scale per panel; _joints shows the
+                default run, _joints_compare overlays the runs in every panel.
+  n > 12        heat maps: _joints has one panel per derivative, joint index (1 at the bottom)
+                against t, colour = value (q on a sequential scale over its range, the
+                derivatives on a diverging scale symmetric about 0, over their full range);
+                _joints_compare plots, per derivative, the max over the joints of
+                |run - default run| against t on a log scale (floored at 1e-16), one line per
+                other run, with the default run's own max |value| in grey for scale.
+Joint names (4 <= n <= 12) come from the result's "joint_names" (or config.robot.joint_names)
+when it holds n names, else q1..qn. The joints of the built-in multibody models (puma560, panda,
+ur5, paper_arm, chain) are all revolute, so their unit is rad; other models say "rad or m". The
+figure titles cite the paper's figure numbers for the paper's own models only.
+
+Several results at once:
+  two or more results of robot model "chain" with two or more distinct config.robot.n
+                                      chain_scaling.png          runtime_s (the median of the
+      run's repeats) and rhs_evaluations of each run label against n on log-log axes; the
+      legend gives each label's power law c·n^b, fitted by least squares in log-log to the
+      converged runs at the largest n (the upper half of the distinct n, at least 3 of them),
+      where the fixed per-solve overhead no longer dominates; runs that did not converge are
+      open markers and not fitted. The results should differ only in n: differences in their
+      metric, samples or run settings are reported on stderr.
+
+--format pdf or svg writes the same figures as PDF or SVG (heat maps rasterized). The output
+depends on the input only (no version or date in the metadata, SVG ids from a fixed salt).
 Exit status: 0 on success, 2 when a file cannot be read or is not a result file.
 Needs Debian's matplotlib (python3-matplotlib, which brings python3-numpy).
 """
@@ -30,14 +62,26 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
 
 DPI = 150
-# PNG metadata without the matplotlib version string, so output depends on the input only.
-PNG_METADATA = {"Software": None}
+# Metadata without the matplotlib version string or a date, so output depends on the input only.
+METADATA = {"png": {"Software": None},
+            "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+            "svg": {"Creator": None, "Date": None}}
+matplotlib.rcParams["svg.hashsalt"] = "geodesic-plot"  # SVG element ids without randomness
+FORMAT = "png"  # set by --format
 MAX_OVERLAY = 8  # runs drawn in one overlay figure
 DERIVATIVES = [("q", "", ""), ("qd", "velocity", "/s"), ("qdd", "acceleration", "/s²"),
                ("qddd", "jerk", "/s³")]
-
+SMALL_N = 3  # up to this many joints: the paper's layouts
+GRID_N = 12  # up to this many: small multiples, one row per joint; beyond: heat maps
+DIFF_FLOOR = 1e-16  # floor of the log-scale differences
+# Built-in models whose joints are all revolute (the paper's closed-form models included).
+REVOLUTE_MODELS = ("differential_drive", "paper_mobile_3r", "puma560", "panda", "ur5",
+                   "paper_arm", "chain")
+PAPER_MODELS = ("differential_drive", "paper_mobile_3r")
 
 class NotAResult(Exception):
     pass
@@ -137,9 +181,10 @@ def title(doc, what):
     return f"{doc['name']}: {what}  (code {doc.get('code_version', '?')})"
 
 
-def save(fig, out_dir, filename, written):
-    path = os.path.join(out_dir, filename)
-    fig.savefig(path, dpi=DPI, metadata=PNG_METADATA)
+def save(fig, out_dir, stem, written):
+    """Writes <stem>.<FORMAT>."""
+    path = os.path.join(out_dir, f"{stem}.{FORMAT}")
+    fig.savefig(path, dpi=DPI, format=FORMAT, metadata=METADATA[FORMAT])
     plt.close(fig)
     written.append(path)
 
@@ -158,14 +203,22 @@ def line_style(k, main):
 # ---------------------------------------------------------------- joint-space figures
 
 
-def joint_names(model, n):
+def joint_names(doc, model, n):
+    """θ1..θn (θr, θl) up to SMALL_N joints, as in the paper; beyond, the result's joint names
+    when it has n of them, else q1..qn."""
     if model == "differential_drive" and n == 2:
         return ["θr", "θl"]
-    return [f"θ{i + 1}" for i in range(n)]
+    if n <= SMALL_N:
+        return [f"θ{i + 1}" for i in range(n)]
+    for names in (doc.get("joint_names"), doc["config"]["robot"].get("joint_names")):
+        if (isinstance(names, list) and len(names) == n
+                and all(isinstance(s, str) and s for s in names)):
+            return names
+    return [f"q{i + 1}" for i in range(n)]
 
 
 def joint_unit(model):
-    return "rad" if model in ("differential_drive", "paper_mobile_3r") else "rad or m"
+    return "rad" if model in REVOLUTE_MODELS else "rad or m"
 
 
 def panel_ylabel(symbol, deriv, unit, suffix):
@@ -176,7 +229,7 @@ def panel_ylabel(symbol, deriv, unit, suffix):
     return f"{symbol} {deriv} [{units}]" if deriv else f"{symbol} [{units}]"
 
 
-def joints_single(doc, run, tr, names, unit, what, out_dir, filename, written):
+def joints_single(doc, run, tr, names, unit, what, out_dir, stem, written):
     """Paper style: four panels (angle, velocity, acceleration, jerk), one line per joint."""
     fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True, constrained_layout=True)
     symbol = "angle" if unit == "rad" else "q"
@@ -192,10 +245,10 @@ def joints_single(doc, run, tr, names, unit, what, out_dir, filename, written):
     axes[0].legend(loc="best", ncol=len(names))
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"{title(doc, what)}\nrun {run_legend(run)}", fontsize=10)
-    save(fig, out_dir, filename, written)
+    save(fig, out_dir, stem, written)
 
 
-def joints_compare(doc, items, default, names, unit, what, out_dir, filename, written):
+def joints_compare(doc, items, default, names, unit, what, out_dir, stem, written):
     """Rows: angle, velocity, acceleration, jerk; columns: joints; one line per run."""
     n = len(names)
     fig, axes = plt.subplots(4, n, figsize=(3.6 * n + 1.0, 9.5), sharex=True, squeeze=False)
@@ -222,7 +275,177 @@ def joints_compare(doc, items, default, names, unit, what, out_dir, filename, wr
     fig.suptitle(title(doc, what + ", all runs"), fontsize=10)
     fig.tight_layout(rect=(0, 0.01 + 0.022 * rows, 1, 1))
     fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False)
-    save(fig, out_dir, filename, written)
+    save(fig, out_dir, stem, written)
+
+
+def value_label(deriv, unit, suffix):
+    """'angle [rad]', 'velocity [rad/s]', ... (the column titles of the overlays)."""
+    if not deriv:
+        return f"angle [{unit}]" if unit == "rad" else f"q [{unit}]"
+    return panel_ylabel("", deriv, unit, suffix).strip()
+
+
+def legend_row(fig, spec, handles, labels, ncol=4):
+    """The runs' legend in a row of its own under the panels."""
+    ax = fig.add_subplot(spec)
+    ax.axis("off")
+    ax.legend(handles, labels, loc="center", ncol=min(len(labels), ncol), fontsize=8,
+              frameon=False)
+
+
+def small_panel(ax):
+    ax.grid(True, alpha=0.3)
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=3))
+    ax.tick_params(labelsize=7)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useOffset=False)
+    ax.yaxis.get_offset_text().set_fontsize(7)
+
+
+def joints_grid(doc, items, default, names, unit, what, out_dir, stem, written):
+    """4 <= n <= GRID_N: small multiples, a row per joint and a column per derivative, shared t
+    axis; one line per run of items (the default run alone, or the overlay)."""
+    n = len(names)
+    compare = len(items) > 1
+    legend_lines = -(-len(items) // 4) if compare else 0
+    row_h = 1.05
+    legend_h = 0.2 + 0.22 * legend_lines if compare else 0.0
+    fig = plt.figure(figsize=(12, 1.2 + row_h * n + legend_h), constrained_layout=True)
+    ratios = [row_h] * n + ([legend_h] if compare else [])
+    gs = fig.add_gridspec(len(ratios), 4, height_ratios=ratios)
+    first = None
+    for c, (key, deriv, suffix) in enumerate(DERIVATIVES):
+        for j, name in enumerate(names):
+            ax = fig.add_subplot(gs[j, c], sharex=first)
+            first = first or ax
+            drawn = False
+            for k, (run, tr) in enumerate(items):
+                if key not in tr:
+                    continue
+                style = (line_style(k, run is default) if compare
+                         else {"color": "C0", "lw": 1.5})
+                ax.plot(tr["t"], tr[key][:, j], label=run_legend(run), **style)
+                drawn = True
+            if not drawn:
+                ax.text(0.5, 0.5, f"'{key}' not recorded", transform=ax.transAxes,
+                        ha="center", va="center", fontsize=7)
+            small_panel(ax)
+            if j == 0:
+                ax.set_title(value_label(deriv, unit, suffix), fontsize=9)
+            if c == 0:
+                ax.set_ylabel(name, fontsize=9)
+            if j < n - 1:
+                ax.tick_params(labelbottom=False)
+            else:
+                ax.set_xlabel("t [s]", fontsize=8)
+            if c == 0 and j == 0:
+                handles, labels = ax.get_legend_handles_labels()
+    if compare:
+        legend_row(fig, gs[n, :], handles, labels)
+        fig.suptitle(title(doc, what + ", all runs"), fontsize=10)
+    else:
+        fig.suptitle(f"{title(doc, what)}\nrun {run_legend(items[0][0])}", fontsize=10)
+    save(fig, out_dir, stem, written)
+
+
+def colormap(name):
+    """A copy of the colormap with missing (NaN) cells in mid grey."""
+    return matplotlib.colormaps[name].with_extremes(bad="0.55")
+
+
+def joints_heatmap(doc, run, tr, names, unit, what, out_dir, stem, written):
+    """n > GRID_N: one heat map per derivative, joint index against t, colour = value."""
+    n = len(names)
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10.5), sharex=True, constrained_layout=True)
+    joints = np.arange(1, n + 1)
+    for ax, (key, deriv, suffix) in zip(axes, DERIVATIVES):
+        ax.set_ylabel("joint")
+        ax.set_ylim(0.5, n + 0.5)
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
+        v = tr.get(key)
+        finite = v[np.isfinite(v)] if v is not None else np.empty(0)
+        if finite.size == 0:
+            ax.text(0.5, 0.5, f"'{key}' not recorded", transform=ax.transAxes, ha="center",
+                    va="center")
+            continue
+        if key == "q":  # sequential over the range
+            lo, hi, cmap = float(finite.min()), float(finite.max()), "viridis"
+            if lo == hi:
+                lo, hi = lo - 1.0, hi + 1.0
+        else:  # diverging, 0 in the middle
+            hi = float(np.abs(finite).max()) or 1.0
+            lo, cmap = -hi, "RdBu_r"
+        mesh = ax.pcolormesh(tr["t"], joints, np.ma.masked_invalid(v.T), shading="nearest",
+                             cmap=colormap(cmap), vmin=lo, vmax=hi, rasterized=True)
+        bar = fig.colorbar(mesh, ax=ax, pad=0.01, aspect=15)
+        bar.set_label(value_label(deriv, unit, suffix), fontsize=9)
+        bar.formatter.set_powerlimits((-3, 4))
+        bar.ax.tick_params(labelsize=8)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{title(doc, what)}\nrun {run_legend(run)}, {n} joints", fontsize=10)
+    save(fig, out_dir, stem, written)
+
+
+def rowwise_max(a):
+    """max over each row ignoring NaN; NaN where a row has no finite entry."""
+    a = np.where(np.isfinite(a), a, -np.inf)
+    m = a.max(axis=1)
+    return np.where(np.isfinite(m), m, np.nan)
+
+
+def on_grid(t0, t, x):
+    """x (samples of t) on the samples t0, by linear interpolation per column when t != t0."""
+    if t.shape == t0.shape and np.array_equal(t, t0):
+        return x, False
+    return np.column_stack([np.interp(t0, t, x[:, j]) for j in range(x.shape[1])]), True
+
+
+def joints_difference(doc, items, default, names, unit, what, out_dir, stem, written):
+    """n > GRID_N: per derivative, max over the joints of |run - default run| against t."""
+    n = len(names)
+    ref = next(tr for run, tr in items if run is default)
+    t0 = ref["t"]
+    others = [(k, run, tr) for k, (run, tr) in enumerate(items) if run is not default]
+    legend_lines = -(-(len(others) + 1) // 3)
+    legend_h = 0.25 + 0.22 * legend_lines
+    fig = plt.figure(figsize=(9, 10.5 + legend_h), constrained_layout=True)
+    gs = fig.add_gridspec(5, 1, height_ratios=[2.4] * 4 + [legend_h])
+    resampled = set()
+    first = None
+    for r, (key, deriv, suffix) in enumerate(DERIVATIVES):
+        ax = fig.add_subplot(gs[r, 0], sharex=first)
+        first = first or ax
+        quantity, _, units = value_label(deriv, unit, suffix).partition(" [")
+        if key in ref:
+            ax.plot(t0, np.maximum(rowwise_max(np.abs(ref[key])), DIFF_FLOOR), color="0.6",
+                    lw=1.2, label=f"default run {run_legend(default)}: max over joints "
+                    "|value| (for scale)")
+            for k, run, tr in others:
+                if key not in tr:
+                    continue
+                x, moved = on_grid(t0, tr["t"], tr[key])
+                if moved:
+                    resampled.add(run["label"])
+                ax.plot(t0, np.maximum(rowwise_max(np.abs(x - ref[key])), DIFF_FLOOR),
+                        label=run_legend(run), **line_style(k, False))
+        else:
+            ax.text(0.5, 0.5, f"'{key}' not recorded", transform=ax.transAxes, ha="center")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_ylabel(f"max over joints\n|Δ {quantity}| [{units}", fontsize=9)
+        if r < 3:
+            ax.tick_params(labelbottom=False)
+        else:
+            ax.set_xlabel("t [s]")
+        if r == 0:
+            handles, labels = ax.get_legend_handles_labels()
+    legend_row(fig, gs[4, 0], handles, labels, ncol=3)
+    if resampled:
+        note(f"runs on other time samples than the default run, interpolated onto its samples "
+             f"in {stem}: {', '.join(sorted(resampled))}")
+    fig.suptitle(f"{title(doc, what + ', all runs')}\ndifference from the default run "
+                 f"{run_legend(default)}, max over the {n} joints (floored at {DIFF_FLOOR:g})",
+                 fontsize=10)
+    save(fig, out_dir, stem, written)
 
 
 # ---------------------------------------------------------------- task-space figures
@@ -251,7 +474,7 @@ def reference_segment(doc, items, dim):
     return task[0], task[-1]
 
 
-def ee_path(doc, items, default, out_dir, filename, written):
+def ee_path(doc, items, default, out_dir, stem, written, what):
     """Figure 4: the end-effector path in 3D with P1->P2 dashed, and its distance from it."""
     a, b = reference_segment(doc, items, 3)
     fig = plt.figure(figsize=(12, 5.6), constrained_layout=True)
@@ -294,11 +517,11 @@ def ee_path(doc, items, default, out_dir, filename, written):
     ax2.grid(True, which="both", alpha=0.3)
     ax2.set_title("deviation from the straight line")
     ax2.legend(loc="best", fontsize=8)
-    fig.suptitle(title(doc, "Figure 4, end-effector position trajectory"), fontsize=10)
-    save(fig, out_dir, filename, written)
+    fig.suptitle(title(doc, what), fontsize=10)
+    save(fig, out_dir, stem, written)
 
 
-def platform_path(doc, items, default, out_dir, filename, written):
+def platform_path(doc, items, default, out_dir, stem, written):
     """The platform's (X, Y) path per run, with the straight segment between its ends dashed."""
     fig, ax = plt.subplots(figsize=(7, 6.5), constrained_layout=True)
     segments = []
@@ -323,7 +546,7 @@ def platform_path(doc, items, default, out_dir, filename, written):
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     fig.suptitle(title(doc, "platform path in the (X, Y) plane"), fontsize=10)
-    save(fig, out_dir, filename, written)
+    save(fig, out_dir, stem, written)
 
 
 # ---------------------------------------------------------------- sweep frontier
@@ -345,7 +568,7 @@ def sweep_text(run):
                      for k, v in swept.items())
 
 
-def frontier(doc, path, out_dir, filename, written):
+def frontier(doc, path, out_dir, stem, written):
     groups = {}
     for run in doc["runs"]:
         m = run.get("measures") or {}
@@ -387,7 +610,172 @@ def frontier(doc, path, out_dir, filename, written):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best")
     fig.suptitle(title(doc, "accuracy / cost frontier"), fontsize=10)
-    save(fig, out_dir, filename, written)
+    save(fig, out_dir, stem, written)
+
+
+# ---------------------------------------------------------------- chain scaling
+
+
+def positive(v):
+    return (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            and v > 0)
+
+
+def chain_n(doc):
+    """config.robot.n, else the joint count of the first trajectory."""
+    n = doc["config"]["robot"].get("n")
+    if isinstance(n, int) and not isinstance(n, bool) and n > 0:
+        return n
+    for run in doc["runs"]:
+        q = (run.get("trajectory") or {}).get("q") if isinstance(run.get("trajectory"),
+                                                                  dict) else None
+        if isinstance(q, list) and q and isinstance(q[0], list) and q[0]:
+            return len(q[0])
+    return None
+
+
+def run_runtime(run):
+    """runtime_s (the median over the repeats), else the median of runtime_samples_s."""
+    if positive(run.get("runtime_s")):
+        return float(run["runtime_s"])
+    samples = run.get("runtime_samples_s")
+    if isinstance(samples, list) and samples and all(positive(s) for s in samples):
+        return float(np.median(samples))
+    return None
+
+
+def power_fit(points):
+    """(c, b, n_lo, n_hi): y = c n^b by least squares in log-log over the converged points at the
+    upper half of their distinct n (at least 3 n); None below 2 distinct n."""
+    good = [(n, y) for n, y, ok in points if ok and y is not None]
+    ns = sorted({n for n, _ in good})
+    if len(ns) < 2:
+        return None
+    keep = ns[-max(3, -(-len(ns) // 2)):]
+    sel = [(n, y) for n, y in good if n in keep]
+    b, a = np.polyfit(np.log([n for n, _ in sel]), np.log([y for _, y in sel]), 1)
+    return math.exp(a), float(b), keep[0], keep[-1]
+
+
+def settings_signature(doc):
+    """What should be the same across a scaling series: metric, samples, each run's settings."""
+    cfg = doc["config"]
+    runs = {}
+    for r in cfg.get("runs") or []:
+        if isinstance(r, dict):
+            runs[str(r.get("label"))] = json.dumps(
+                {k: v for k, v in r.items() if k not in ("label", "repeat")}, sort_keys=True)
+    return {"metric": json.dumps(cfg.get("metric"), sort_keys=True),
+            "samples": json.dumps(cfg.get("samples")), "runs": runs}
+
+
+def chain_scaling(docs, out_dir, stem, written):
+    """runtime_s and rhs_evaluations per run label against the chain's n, log-log."""
+    series = sorted(((chain_n(d), d, p) for d, p in docs), key=lambda s: (s[0] or 0, s[2]))
+    for n, d, p in series:
+        if n is None:
+            note(f"{p}: chain result without config.robot.n or a trajectory; not in {stem}")
+    series = [s for s in series if s[0] is not None]
+    if len({n for n, _, _ in series}) < 2:
+        note(f"the chain results cover fewer than two distinct n; no {stem} figure")
+        return
+    by_n = {}
+    for n, _, p in series:
+        by_n.setdefault(n, []).append(p)
+    for n, paths in by_n.items():
+        if len(paths) > 1:
+            note(f"{stem}: n = {n} is given by several results ({', '.join(paths)}); all are "
+                 "plotted and fitted")
+    base_n, base_doc, base_path = series[0]
+    base_sig = settings_signature(base_doc)
+    for n, d, p in series[1:]:
+        sig = settings_signature(d)
+        diff = [k for k in ("metric", "samples") if sig[k] != base_sig[k]]
+        diff += [f"run '{lab}'" for lab in sorted(set(sig["runs"]) | set(base_sig["runs"]))
+                 if lab in sig["runs"] and lab in base_sig["runs"]
+                 and sig["runs"][lab] != base_sig["runs"][lab]]
+        if diff:
+            note(f"{stem}: {p} (n = {n}) differs from {base_path} (n = {base_n}) in "
+                 f"{', '.join(diff)}")
+    # label -> [(n, runtime, rhs, converged)] in order of first appearance at the smallest n
+    data, timings = {}, set()
+    for n, d, p in series:
+        for run in d["runs"]:
+            runtime = run_runtime(run)
+            rhs = run.get("rhs_evaluations")
+            rhs = float(rhs) if positive(rhs) else None
+            if runtime is None and rhs is None:
+                note(f"{p}: run '{run['label']}' has neither runtime_s nor rhs_evaluations; not "
+                     f"in {stem}")
+                continue
+            data.setdefault(run["label"], []).append(
+                (n, runtime, rhs, run.get("status") == "converged"))
+            samples = run.get("runtime_samples_s")
+            timings.add(len(samples) if isinstance(samples, list) else None)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.8), constrained_layout=True)
+    markers = "osD^v<>ph*"
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    open_markers = False
+    for k, (label, pts) in enumerate(data.items()):
+        color, marker = colors[k % len(colors)], markers[k % len(markers)]
+        for ax, col, unit in ((axes[0], 1, "s"), (axes[1], 2, None)):
+            pts_v = sorted((p[0], p[col], p[3]) for p in pts if p[col] is not None)
+            if not pts_v:
+                continue
+            fit = power_fit(pts_v)
+            if fit is None:
+                text = f"{label}: no fit (fewer than 2 converged n)"
+            else:
+                c, b, lo, hi = fit
+                coef = f"{c:.3g} {unit} · " if unit else "∝ "
+                text = f"{label}: {coef}$n^{{{b:.2f}}}$  (fit n = {lo}–{hi})"
+                xs = np.geomspace(lo, hi, 50)
+                ax.plot(xs, c * xs ** b, color=color, ls=(0, (4, 2)), lw=1.2, zorder=2)
+            ax.plot([p[0] for p in pts_v], [p[1] for p in pts_v], color=color, lw=1.0,
+                    alpha=0.6, zorder=2)
+            for conv in (True, False):
+                sel = [p for p in pts_v if p[2] is conv]
+                if sel:
+                    ax.plot([p[0] for p in sel], [p[1] for p in sel], ls="none", marker=marker,
+                            ms=7, color=color, mfc=color if conv else "white", mew=1.5,
+                            zorder=3)
+                    open_markers = open_markers or not conv
+            ax.plot([], [], color=color, marker=marker, ms=7, lw=1.0, label=text)
+    counts = sorted(t for t in timings if t is not None)
+    if not counts:
+        timing = ""
+    elif counts[0] == counts[-1]:
+        timing = f" (median of {counts[0]} timing{'s' if counts[0] > 1 else ''})"
+    else:
+        timing = f" (median of {counts[0]}–{counts[-1]} timings)"
+    ns = sorted(by_n)
+    for ax, ylabel, sub in ((axes[0], f"runtime [s]{timing}", "solve time"),
+                            (axes[1], "right-hand side evaluations", "rhs_evaluations")):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xticks(ns)
+        ax.set_xticklabels([str(n) for n in ns])
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xlabel("chain joints n")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title(sub)
+        handles, labels = ax.get_legend_handles_labels()
+        handles.append(Line2D([], [], color="0.3", ls=(0, (4, 2)), lw=1.2))
+        labels.append("fitted power law (dashed)")
+        if open_markers:
+            handles.append(Line2D([], [], color="0.3", marker="o", mfc="white", ls="none"))
+            labels.append("open marker: not converged, not fitted")
+        ax.legend(handles, labels, loc="upper left", fontsize=8)
+    metric = base_doc["config"].get("metric")
+    metric = metric if isinstance(metric, dict) else {}
+    what = f"{metric.get('type', '?')} geodesic"
+    if positive(metric.get("regularization")):
+        what += f" (regularization {metric['regularization']:g})"
+    versions = sorted({str(d.get("code_version", "?")) for _, d, _ in series})
+    fig.suptitle(f"chain scaling: {what}, n = {ns[0]}…{ns[-1]}  (code {', '.join(versions)})",
+                 fontsize=10)
+    save(fig, out_dir, stem, written)
 
 
 # ---------------------------------------------------------------- driver
@@ -413,38 +801,60 @@ def plot_result(doc, path, out_dir, written):
         if any(tr["q"].shape[1] != n for _, tr in overlay):
             note(f"{path}: runs differ in joint count; overlays use the runs with {n} joints")
             overlay = [it for it in overlay if it[1]["q"].shape[1] == n]
-        names = joint_names(model, n)
+        names = joint_names(doc, model, n)
         unit = joint_unit(model)
         wheels = model == "differential_drive"
+        paper = model in PAPER_MODELS
         what = ("Figure 3, wheel rotation angles and derivatives" if wheels
-                else "Figure 5, joint trajectories and derivatives")
+                else "Figure 5, joint trajectories and derivatives" if paper
+                else "joint trajectories and derivatives")
         kind = "wheels" if wheels else "joints"
-        joints_single(doc, default_run, default_tr, names, unit, what, out_dir,
-                      f"{base}_{kind}.png", written)
-        if len(overlay) > 1:
-            joints_compare(doc, overlay, default_run, names, unit, what, out_dir,
-                           f"{base}_{kind}_compare.png", written)
+        single, compare = f"{base}_{kind}", f"{base}_{kind}_compare"
+        if n <= SMALL_N:
+            joints_single(doc, default_run, default_tr, names, unit, what, out_dir, single,
+                          written)
+            if len(overlay) > 1:
+                joints_compare(doc, overlay, default_run, names, unit, what, out_dir, compare,
+                               written)
+        elif n <= GRID_N:
+            joints_grid(doc, [(default_run, default_tr)], default_run, names, unit, what,
+                        out_dir, single, written)
+            if len(overlay) > 1:
+                joints_grid(doc, overlay, default_run, names, unit, what, out_dir, compare,
+                            written)
+        else:
+            joints_heatmap(doc, default_run, default_tr, names, unit, what, out_dir, single,
+                           written)
+            if len(overlay) > 1:
+                joints_difference(doc, overlay, default_run, names, unit, what, out_dir,
+                                  compare, written)
         with_task = [it for it in overlay if "task" in it[1]]
         dim = 2 if wheels else 3
         with_task = [it for it in with_task if it[1]["task"].shape[1] >= dim]
         if not with_task:
             note(f"{path}: no run has a task-space path of dimension >= {dim}; no path figure")
         elif wheels:
-            platform_path(doc, with_task, default_run, out_dir, f"{base}_platform_path.png",
+            platform_path(doc, with_task, default_run, out_dir, f"{base}_platform_path",
                           written)
         else:
-            ee_path(doc, with_task, default_run, out_dir, f"{base}_ee_path.png", written)
+            ee_path(doc, with_task, default_run, out_dir, f"{base}_ee_path", written,
+                    "Figure 4, end-effector position trajectory" if paper
+                    else "end-effector position trajectory")
     else:
         note(f"{path}: no run has a trajectory; no trajectory figures")
     if any(run.get("sweep_of") is not None for run in doc["runs"]):
-        frontier(doc, path, out_dir, f"{base}_frontier.png", written)
+        frontier(doc, path, out_dir, f"{base}_frontier", written)
 
 
 def main(argv):
+    global FORMAT
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", nargs="+", metavar="RESULT.json")
     parser.add_argument("--out", default="results/figures", help="output directory")
+    parser.add_argument("--format", choices=sorted(METADATA), default="png",
+                        help="figure file format (default png)")
     args = parser.parse_args(argv)
+    FORMAT = args.format
     docs = []
     try:
         for path in args.results:
@@ -459,6 +869,9 @@ def main(argv):
     written = []
     for doc, path in docs:
         plot_result(doc, path, args.out, written)
+    chains = [(doc, path) for doc, path in docs if doc["config"]["robot"]["model"] == "chain"]
+    if len(chains) >= 2:
+        chain_scaling(chains, args.out, "chain_scaling", written)
     for path in written:
         print(path)
     return 0

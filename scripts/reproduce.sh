@@ -12,6 +12,10 @@
 #  - paper_3r_sweep:      the accuracy/cost frontier of every solver on the paper case;
 #  - long_motion_3r:      a long line that defeats single shooting; multiple shooting and
 #                         collocation solve it;
+#  - puma560_metrics:     PUMA 560: pose vs arc length vs kinetic energy vs the baselines, the
+#                         pose geodesic against its closed form (the pose line);
+#  - panda_ke:            Panda (URDF): the kinetic-energy geodesic by four solvers;
+#  - chain_scaling_n*:    the generated n-link chain, n = 3 ... 100: the cost of a solve vs n;
 #  - paper_3r_as_written: the refusal of the endpoints as printed (d = h = 1);
 #  - REPORT.md:           `geodesic report` of every result; figures/: scripts/plot.py.
 set -euo pipefail
@@ -23,8 +27,9 @@ mkdir -p results/figures
 # coarsest settings are flagged inaccurate, and single shooting fails on the long motion.
 expect_partial=" paper_3r_sweep long_motion_3r "
 results=()
+chains=$(cd experiments/configs && ls chain_scaling_n*.json | sed 's/\.json$//')
 for name in paper_3r paper_3r_elbow_down paper_3r_settings paper_3r_metrics paper_3r_baselines \
-  paper_wheels paper_3r_sweep long_motion_3r; do
+  paper_wheels paper_3r_sweep long_motion_3r puma560_metrics panda_ke $chains; do
   set +e
   build/geodesic run "experiments/configs/$name.json" --out "results/$name.json"
   status=$?

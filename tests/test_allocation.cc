@@ -19,10 +19,12 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "metrics/arc_length.h"
 #include "metrics/kinetic_energy.h"
 #include "metrics/paper_wheel.h"
+#include "robots/robot_model.h"
 #include "solvers/collocation.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
@@ -463,6 +465,114 @@ TEST(Allocation, MultipleShootingNewtonIterationsDoNotAllocate) {
     counts.push_back(count);
   }
   ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
+  EXPECT_EQ(counts[1], counts[0]);
+  EXPECT_EQ(counts[2], counts[0]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Multibody robots: no joint cap, and still no allocation in the hot loops (7 and 50 joints)
+
+/// A robot of the registry and a metric of it, from JSON objects.
+struct Multibody {
+  std::unique_ptr<RobotModel> robot;
+  std::unique_ptr<Metric> metric;
+  Multibody(const char* robot_json, const char* metric_json) {
+    const nlohmann::json r = nlohmann::json::parse(robot_json),
+                         m = nlohmann::json::parse(metric_json);
+    Params rp(r, "robot", nullptr);
+    robot = robot_registry().find(rp.string("model"), "robot.model").make(rp, "");
+    Params mp(m, "metric", nullptr);
+    metric = metric_registry().find(mp.string("type"), "metric.type").make(mp, *robot);
+  }
+};
+
+/// Every metric kind on the Panda (7 joints) and on the 50-link chain.
+std::vector<std::pair<const char*, const char*>> multibody_cases() {
+  return {{R"({"model": "panda"})", R"({"type": "kinetic_energy"})"},
+          {R"({"model": "panda"})", R"({"type": "arc_length", "regularization": 1e-3})"},
+          {R"({"model": "panda"})", R"({"type": "pose", "regularization": 1e-3})"},
+          {R"({"model": "chain", "n": 50})", R"({"type": "kinetic_energy"})"},
+          {R"({"model": "chain", "n": 50})", R"({"type": "arc_length", "regularization": 1e-3})"},
+          {R"({"model": "chain", "n": 50})", R"({"type": "pose", "regularization": 1e-3})"}};
+}
+
+TEST(Allocation, MultibodyMetricHotPathsDoNotAllocateAfterWarmUp) {
+  for (const auto& [robot_json, metric_json] : multibody_cases()) {
+    SCOPED_TRACE(std::string(robot_json) + " " + metric_json);
+    const Multibody mb(robot_json, metric_json);
+    const Metric& metric = *mb.metric;
+    const int n = metric.dimension();
+    const auto data = metric.make_data();
+    const Eigen::VectorXd q = 0.3 * Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+    const Eigen::VectorXd v = 0.2 * Eigen::VectorXd::LinSpaced(n, 1.0, -0.5);
+    Eigen::VectorXd a(n);
+    Eigen::MatrixXd G(n, n), dq(n, 2 * n), dv(n, 2 * n), da(n, 2 * n);
+    dq << Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Zero(n, n);
+    dv << Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Identity(n, n);
+    // Warm-up: Pinocchio and Eigen size what they size on first use.
+    bool ok = metric.acceleration(q, v, a, *data) &&
+              metric.acceleration_tangent(q, v, dq, dv, a, da, *data);
+    metric.tensor(q, G, *data);
+    double sink = metric.speed(q, v, *data);
+    long count = 0;
+    {
+      Counting counting;
+      for (int i = 0; i < 3; ++i) {
+        ok = metric.acceleration(q, v, a, *data) && ok;
+        ok = metric.acceleration_tangent(q, v, dq, dv, a, da, *data) && ok;
+        metric.tensor(q, G, *data);
+        sink += metric.speed(q, v, *data);
+      }
+      count = counting.stop();
+    }
+    EXPECT_TRUE(ok);
+    EXPECT_GT(sink, 0.0);
+    EXPECT_EQ(count, 0);
+  }
+}
+
+TEST(Allocation, MultibodyIntegrationAndNewtonDoNotAllocate) {
+  // RK4 over the variational system of the Panda's kinetic-energy geodesic, after warm-up; and
+  // whole shooting solves whose allocation count does not grow with their iterations.
+  const Multibody mb(R"({"model": "panda"})", R"({"type": "kinetic_energy"})");
+  const Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8).finished();
+  const Eigen::VectorXd q1 = (Eigen::VectorXd(7) << 0.8, 0.2, -0.3, -1.5, 0.4, 2.0, 0.2).finished();
+  const Eigen::VectorXd v0 = q1 - q0;
+  GeodesicOde ode(*mb.metric, GeodesicOde::Sensitivity::kVelocity);
+  Rk4 rk4(50);
+  Eigen::VectorXd y(ode.dimension());
+  const double ends[2] = {0.0, 1.0};
+  ode.initial_state(q0, v0, y);
+  ASSERT_TRUE(rk4.integrate(ode, ends, y, nullptr).ok());
+  long count = 0;
+  IntegrationResult r;
+  {
+    Counting counting;
+    ode.initial_state(q0, v0, y);
+    r = rk4.integrate(ode, ends, y, nullptr);
+    count = counting.stop();
+  }
+  EXPECT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(count, 0);
+
+  const BvpProblem problem{mb.metric.get(), q0, q1, {}};
+  std::vector<long> counts;
+  for (int iterations = 1; iterations <= 3; ++iterations) {
+    ShootingOptions o;
+    o.tol = 1e-300;  // never met: every solve stops at the cap
+    o.max_iterations = iterations;
+    Shooting shooting(o, std::make_unique<Rk4>(50));
+    BvpResult result;
+    long solve_count = 0;
+    {
+      Counting counting;
+      result = shooting.solve(problem);
+      solve_count = counting.stop();
+    }
+    ASSERT_EQ(result.status, SolveStatus::kMaxIterations) << result.message;
+    counts.push_back(solve_count);
+  }
+  ::testing::Test::RecordProperty("panda_allocations_per_solve", std::to_string(counts[0]));
   EXPECT_EQ(counts[1], counts[0]);
   EXPECT_EQ(counts[2], counts[0]);
 }

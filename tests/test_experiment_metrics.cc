@@ -127,7 +127,7 @@ TEST(ExperimentChecks, PlansThatLeaveTheJointLimitsAreFlagged) {
              {"label": "collocation", "bvp": {"type": "collocation", "nodes": 30}}]})");
   const json& runs = doc["runs"];
   EXPECT_EQ(runs[0]["status"], "joint_limits_violated") << runs[0]["message"];
-  EXPECT_NE(runs[0]["message"].get<std::string>().find("joint 1 leaves its limits by"),
+  EXPECT_NE(runs[0]["message"].get<std::string>().find("joint 1 (theta2) leaves its limits by"),
             std::string::npos)
       << runs[0]["message"];
   EXPECT_EQ(runs[1]["status"], "joint_limits_violated") << runs[1]["message"];
@@ -147,8 +147,9 @@ TEST(ExperimentChecks, PlansThatLeaveTheJointLimitsAreFlagged) {
     FAIL() << "the goal is outside the limits";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.path(), "goal");
-    EXPECT_NE(std::string(e.what()).find("joint 2 = 0.895163 is outside the robot's limits"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("joint 2 (theta3) = 0.895163 is outside the robot's limits"),
+        std::string::npos)
         << e.what();
   }
 }
