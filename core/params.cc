@@ -241,6 +241,32 @@ Params Params::object(const std::string& key) {
   return Params(value, field(key), child);
 }
 
+std::vector<Params> Params::objects(const std::string& key, size_t max_count) {
+  const nlohmann::json& value = require(key);
+  if (!value.is_array() || value.empty()) {
+    throw ConfigError(field(key),
+                      "expected a non-empty array of objects, got " +
+                          (value.is_array() ? std::string("an empty array") : type_name(value)));
+  }
+  if (value.size() > max_count) {
+    throw ConfigError(field(key), "expected at most " + std::to_string(max_count) +
+                                      " elements, got " + std::to_string(value.size()));
+  }
+  nlohmann::json* filled = nullptr;
+  if (filled_ != nullptr) {
+    filled = &((*filled_)[key] = nlohmann::json::array());
+    // Sized before the readers take element pointers: the array does not move afterwards.
+    for (size_t i = 0; i < value.size(); ++i) filled->push_back(nlohmann::json::object());
+  }
+  std::vector<Params> out;
+  out.reserve(value.size());
+  for (size_t i = 0; i < value.size(); ++i) {
+    out.emplace_back(value[i], field(key) + "[" + std::to_string(i) + "]",
+                     filled != nullptr ? &(*filled)[i] : nullptr);
+  }
+  return out;
+}
+
 const nlohmann::json& Params::raw(const std::string& key) { return require(key); }
 
 void Params::finish() const {

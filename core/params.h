@@ -52,6 +52,9 @@ class Params {
   Eigen::VectorXd vector(const std::string& key, int expected_size);
   /// The nested object at `key` (required).
   Params object(const std::string& key);
+  /// The array of objects at `key` (required, 1 to `max_count` elements), each with a reader
+  /// recording into the filled config; the readers must not outlive this one's node.
+  std::vector<Params> objects(const std::string& key, size_t max_count);
   /// The raw JSON at `key` (required), marked as used; for arrays the caller walks itself.
   const nlohmann::json& raw(const std::string& key);
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -266,18 +267,22 @@ std::unique_ptr<RobotModel> MultibodyRobot::dh_from_params(Params& params,
   table.convention = params.choice("convention", {"standard", "modified"}, "standard") == "standard"
                          ? multibody::DhConvention::kStandard
                          : multibody::DhConvention::kModified;
-  const nlohmann::json& links = params.raw("links");
-  if (!links.is_array() || links.empty()) {
-    throw ConfigError(params.field("links"), "expected a non-empty array of DH links");
-  }
   constexpr size_t kMaxLinks = 1000;
-  if (links.size() > kMaxLinks) {
-    throw ConfigError(params.field("links"), "expected at most " + std::to_string(kMaxLinks) +
-                                                 " links, got " + std::to_string(links.size()));
-  }
+  std::vector<Params> links = params.objects("links", kMaxLinks);
+  std::set<std::string> names;
   for (size_t i = 0; i < links.size(); ++i) {
-    Params link(links[i], params.field("links") + "[" + std::to_string(i) + "]", nullptr);
-    table.links.push_back(dh_link(link));
+    table.links.push_back(dh_link(links[i]));
+    // Joint names become frame names: unique, and not those of the DH frames.
+    const std::string joint =
+        table.links.back().name.empty() ? "joint" + std::to_string(i + 1) : table.links.back().name;
+    const bool reserved = joint == "universe" || joint == "tool" ||
+                          (joint.rfind("link", 0) == 0 && joint.size() > 4 &&
+                           joint.find_first_not_of("0123456789", 4) == std::string::npos);
+    if (reserved || !names.insert(joint).second) {
+      throw ConfigError(links[i].field("name"),
+                        (reserved ? "reserved frame name \"" : "duplicate \"") + joint +
+                            "\"; the DH model names its frames universe, link<i> and tool");
+    }
   }
   if (params.has("base")) {
     Params base = params.object("base");

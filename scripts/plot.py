@@ -63,7 +63,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
+from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator, NullLocator  # noqa: E402,E501
 
 DPI = 150
 # Metadata without the matplotlib version string or a date, so output depends on the input only.
@@ -392,11 +392,24 @@ def rowwise_max(a):
     return np.where(np.isfinite(m), m, np.nan)
 
 
-def on_grid(t0, t, x):
-    """x (samples of t) on the samples t0, by linear interpolation per column when t != t0."""
+def common_samples(t0, t):
+    """Indices (i0, i) of the samples where t0[i0] == t[i] (to 1e-9 of the span): runs are
+    compared where both were sampled, never through interpolation, which would add its own
+    error to the difference."""
     if t.shape == t0.shape and np.array_equal(t, t0):
-        return x, False
-    return np.column_stack([np.interp(t0, t, x[:, j]) for j in range(x.shape[1])]), True
+        idx = np.arange(t0.size)
+        return idx, idx
+    tol = 1e-9 * max(float(np.nanmax(np.abs(t0))) if t0.size else 1.0, 1.0)
+    order = np.argsort(t, kind="stable")
+    pos = np.clip(np.searchsorted(t[order], t0), 1, max(t.size - 1, 1))
+    i0, i = [], []
+    for k, p in enumerate(pos):
+        for cand in (p - 1, p):
+            if 0 <= cand < t.size and abs(t[order][cand] - t0[k]) <= tol:
+                i0.append(k)
+                i.append(order[cand])
+                break
+    return np.array(i0, dtype=int), np.array(i, dtype=int)
 
 
 def joints_difference(doc, items, default, names, unit, what, out_dir, stem, written):
@@ -422,11 +435,12 @@ def joints_difference(doc, items, default, names, unit, what, out_dir, stem, wri
             for k, run, tr in others:
                 if key not in tr:
                     continue
-                x, moved = on_grid(t0, tr["t"], tr[key])
-                if moved:
-                    resampled.add(run["label"])
-                ax.plot(t0, np.maximum(rowwise_max(np.abs(x - ref[key])), DIFF_FLOOR),
-                        label=run_legend(run), **line_style(k, False))
+                i0, i = common_samples(t0, tr["t"])
+                if i0.size < t0.size:
+                    resampled.add(f"{run['label']} ({i0.size} of {t0.size} samples)")
+                ax.plot(t0[i0], np.maximum(rowwise_max(np.abs(tr[key][i] - ref[key][i0])),
+                                           DIFF_FLOOR), label=run_legend(run),
+                        **line_style(k, False))
         else:
             ax.text(0.5, 0.5, f"'{key}' not recorded", transform=ax.transAxes, ha="center")
         ax.set_yscale("log")
@@ -440,8 +454,8 @@ def joints_difference(doc, items, default, names, unit, what, out_dir, stem, wri
             handles, labels = ax.get_legend_handles_labels()
     legend_row(fig, gs[4, 0], handles, labels, ncol=3)
     if resampled:
-        note(f"runs on other time samples than the default run, interpolated onto its samples "
-             f"in {stem}: {', '.join(sorted(resampled))}")
+        note(f"{stem}: runs sampled at other times than the default run, compared at the "
+             f"samples they share: {', '.join(sorted(resampled))}")
     fig.suptitle(f"{title(doc, what + ', all runs')}\ndifference from the default run "
                  f"{run_legend(default)}, max over the {n} joints (floored at {DIFF_FLOOR:g})",
                  fontsize=10)
@@ -657,16 +671,53 @@ def power_fit(points):
     return math.exp(a), float(b), keep[0], keep[-1]
 
 
-def settings_signature(doc):
-    """What should be the same across a scaling series: metric, samples, each run's settings."""
+def flatten(value, prefix, out):
+    """{"a": {"b": 1}} -> {"a.b": "1"} (values as JSON text)."""
+    if isinstance(value, dict) and value:
+        for k, v in value.items():
+            flatten(v, f"{prefix}.{k}" if prefix else str(k), out)
+    else:
+        out[prefix] = json.dumps(value, sort_keys=True)
+    return out
+
+
+def run_settings(doc):
+    """What should be the same across a scaling series, flattened to dotted keys: the metric and
+    the samples; and by run label, the run's settings but its repeat count."""
     cfg = doc["config"]
+    shared = flatten({"metric": cfg.get("metric"), "samples": cfg.get("samples")}, "", {})
     runs = {}
     for r in cfg.get("runs") or []:
         if isinstance(r, dict):
-            runs[str(r.get("label"))] = json.dumps(
-                {k: v for k, v in r.items() if k not in ("label", "repeat")}, sort_keys=True)
-    return {"metric": json.dumps(cfg.get("metric"), sort_keys=True),
-            "samples": json.dumps(cfg.get("samples")), "runs": runs}
+            runs[str(r.get("label"))] = flatten(
+                {k: v for k, v in r.items() if k not in ("label", "repeat")}, "", {})
+    return shared, runs
+
+
+def report_settings(series, stem):
+    """Notes where a result's settings differ from the value most of the results share (run
+    settings among the results that have that run label)."""
+    docs = [run_settings(d) for _, d, _ in series]
+    diffs = [[] for _ in docs]
+
+    def compare(indices, values, name):
+        common = max(values, key=lambda v: (values.count(v), -values.index(v)))
+        for i, v in zip(indices, values):
+            if v != common:
+                diffs[i].append(f"{name} = {v or 'absent'} (others {common or 'absent'})")
+
+    for key in sorted(set().union(*(shared for shared, _ in docs))):
+        compare(range(len(docs)), [shared.get(key) for shared, _ in docs], key)
+    labels = list(dict.fromkeys(label for _, runs in docs for label in runs))
+    for label in labels:
+        idx = [i for i, (_, runs) in enumerate(docs) if label in runs]
+        for key in sorted(set().union(*(docs[i][1][label] for i in idx))):
+            compare(idx, [docs[i][1][label].get(key) for i in idx], f"run '{label}' {key}")
+    for (n, _, path), diff in zip(series, diffs):
+        if diff:
+            shown = "; ".join(diff[:4]) + (f"; ... ({len(diff)} in all)" if len(diff) > 4
+                                           else "")
+            note(f"{stem}: {path} (n = {n}) has other settings than the rest: {shown}")
 
 
 def chain_scaling(docs, out_dir, stem, written):
@@ -686,17 +737,7 @@ def chain_scaling(docs, out_dir, stem, written):
         if len(paths) > 1:
             note(f"{stem}: n = {n} is given by several results ({', '.join(paths)}); all are "
                  "plotted and fitted")
-    base_n, base_doc, base_path = series[0]
-    base_sig = settings_signature(base_doc)
-    for n, d, p in series[1:]:
-        sig = settings_signature(d)
-        diff = [k for k in ("metric", "samples") if sig[k] != base_sig[k]]
-        diff += [f"run '{lab}'" for lab in sorted(set(sig["runs"]) | set(base_sig["runs"]))
-                 if lab in sig["runs"] and lab in base_sig["runs"]
-                 and sig["runs"][lab] != base_sig["runs"][lab]]
-        if diff:
-            note(f"{stem}: {p} (n = {n}) differs from {base_path} (n = {base_n}) in "
-                 f"{', '.join(diff)}")
+    report_settings(series, stem)
     # label -> [(n, runtime, rhs, converged)] in order of first appearance at the smallest n
     data, timings = {}, set()
     for n, d, p in series:
@@ -731,8 +772,12 @@ def chain_scaling(docs, out_dir, stem, written):
                 text = f"{label}: {coef}$n^{{{b:.2f}}}$  (fit n = {lo}–{hi})"
                 xs = np.geomspace(lo, hi, 50)
                 ax.plot(xs, c * xs ** b, color=color, ls=(0, (4, 2)), lw=1.2, zorder=2)
-            ax.plot([p[0] for p in pts_v], [p[1] for p in pts_v], color=color, lw=1.0,
-                    alpha=0.6, zorder=2)
+            line = {}  # through the converged points, the median where an n has several
+            for p in pts_v:
+                if p[2]:
+                    line.setdefault(p[0], []).append(p[1])
+            ax.plot(sorted(line), [float(np.median(line[m])) for m in sorted(line)],
+                    color=color, lw=1.0, alpha=0.6, zorder=2)
             for conv in (True, False):
                 sel = [p for p in pts_v if p[2] is conv]
                 if sel:
@@ -756,6 +801,10 @@ def chain_scaling(docs, out_dir, stem, written):
         ax.set_xticks(ns)
         ax.set_xticklabels([str(n) for n in ns])
         ax.xaxis.set_minor_locator(NullLocator())
+        # label some minor ticks too while the axis spans less than 2 decades
+        ax.yaxis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False,
+                                                             minor_thresholds=(2, 0.4)))
+        ax.tick_params(axis="y", which="minor", labelsize=8)
         ax.set_xlabel("chain joints n")
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
@@ -766,8 +815,9 @@ def chain_scaling(docs, out_dir, stem, written):
         if open_markers:
             handles.append(Line2D([], [], color="0.3", marker="o", mfc="white", ls="none"))
             labels.append("open marker: not converged, not fitted")
-        ax.legend(handles, labels, loc="upper left", fontsize=8)
-    metric = base_doc["config"].get("metric")
+        ax.legend(handles, labels, loc="best", fontsize=8)
+    metrics = [json.dumps(d["config"].get("metric"), sort_keys=True) for _, d, _ in series]
+    metric = json.loads(max(metrics, key=lambda m: (metrics.count(m), -metrics.index(m))))
     metric = metric if isinstance(metric, dict) else {}
     what = f"{metric.get('type', '?')} geodesic"
     if positive(metric.get("regularization")):

@@ -208,6 +208,19 @@ json run_labelled(const std::string& label) {
 
 const Mutation kNoChange = [](json&) {};
 
+/// example-robot-data's Panda, as the built-in panda names it.
+constexpr const char* kPandaUrdf =
+    "package://example-robot-data/robots/panda_description/urdf/panda.urdf";
+
+/// The paper config's endpoints as 3 joint values each (its own IK solution), for robots that
+/// need joint endpoints of another length.
+std::string to_joints(std::string text) {
+  json c = json::parse(text);
+  c["start"] = {{"joints", {0.036230, 0.509484, 0.787968}}};
+  c["goal"] = {{"joints", {0.207950, 0.566151, 0.895163}}};
+  return c.dump(2);
+}
+
 class RejectsInvalidInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(RejectsInvalidInput, ExitsTwoWithOneErrorLineAndWritesNothing) {
@@ -452,6 +465,67 @@ const BadInput kBadInputs[] = {
     {"zero_repeat",
      set("/runs/0/repeat", 0),
      {"runs[0].repeat: expected an integer in [1, ", "got 0"}},
+
+    // Multibody robots (Pinocchio), endpoints and metrics on them.
+    {"urdf_missing_file",
+     set("/robot", {{"model", "urdf"}, {"file", "no_such_robot.urdf"}, {"tip", "tool0"}}),
+     {"robot.file: cannot open the URDF file ", "no_such_robot.urdf"}},
+    {"urdf_unknown_tip",
+     set("/robot", {{"model", "urdf"}, {"file", kPandaUrdf}, {"tip", "bogus"}}),
+     {"robot.tip: ", "unknown frame \"bogus\"", "panda_link0"}},
+    {"urdf_unknown_base",
+     set("/robot",
+         {{"model", "urdf"}, {"file", kPandaUrdf}, {"tip", "panda_hand"}, {"base", "bogus"}}),
+     {"robot.base: ", "\"bogus\""}},
+    {"dh_unknown_link_type",
+     set("/robot", {{"model", "dh"}, {"links", {json::object(), {{"type", "spherical"}}}}}),
+     {"robot.links[1].type: unknown value \"spherical\"; expected \"revolute\" or "
+      "\"prismatic\""}},
+    {"dh_prismatic_with_d",
+     set("/robot", {{"model", "dh"}, {"links", {{{"type", "prismatic"}, {"d", 0.2}}}}}),
+     {"robot.links[0].d: d is the joint variable of a prismatic link"}},
+    {"dh_negative_mass",
+     set("/robot", {{"model", "dh"}, {"links", {{{"mass", -1.0}}}}}),
+     {"robot.links[0].mass: expected a number >= 0, got -1"}},
+    {"dh_inertia_not_psd",
+     set("/robot", {{"model", "dh"}, {"links", {{{"inertia", {1.0, 1.0, -1.0, 0, 0, 0}}}}}}),
+     {"robot.links[0].inertia: expected a positive semi-definite inertia"}},
+    {"panda_joints_wrong_length",
+     both(set("/robot", {{"model", "panda"}}), set("/metric", {{"type", "kinetic_energy"}})),
+     {"start.joints: expected 7 values, got 3"},
+     "",
+     [](std::string text) { return to_joints(text); }},
+    {"panda_start_outside_limits",
+     both(both(set("/robot", {{"model", "panda"}}), set("/metric", {{"type", "kinetic_energy"}})),
+          both(set("/start", {{"joints", {0, 0, 0, 0, 0, 1, 0}}}),
+               set("/goal", {{"joints", {0, 0, 0, -1, 0, 1, 0}}}))),
+     {"start: joint 3 (panda_joint4) = 0 is outside the robot's limits"}},
+    {"panda_arc_length_without_regularization",
+     both(set("/robot", {{"model", "panda"}}),
+          both(set("/start", {{"joints", {0, 0, 0, -1, 0, 1, 0}}}),
+               set("/goal", {{"joints", {0.1, 0, 0, -1, 0, 1, 0}}}))),
+     {"metric.type: arc_length on panda (7 joints) is rank-deficient everywhere",
+      "\"regularization\""}},
+    {"panda_ik_does_not_converge",
+     both(set("/robot", {{"model", "panda"}}),
+          both(set("/metric", {{"type", "kinetic_energy"}}),
+               both(set("/start", {{"joints", {0, 0, 0, -1, 0, 1, 0}}}),
+                    set("/goal", {{"position", {3.0, 0.0, 0.5}}})))),
+     {"goal.position: IK did not converge: residual "}},
+    {"paper_arm_singular_start",
+     both(set("/robot", {{"model", "paper_arm"}}),
+          both(set("/start", {{"joints", {0.1, 0.5, 0.0}}}),
+               set("/goal", {{"joints", {0.2, 0.5, 0.9}}}))),
+     {"start: the metric is singular at q = "}},
+    {"pose_target_on_closed_form_robot",
+     set("/start", {{"pose", {{"position", {1.0, 0.0, 1.0}}, {"rpy", {0, 0, 0}}}}}),
+     {"start.pose: paper_mobile_3r has no frame orientations"}},
+    {"unknown_target_frame",
+     set("/start/frame", "wrist"),
+     {"start.frame: unknown frame \"wrist\" of paper_mobile_3r; expected \"end_effector\""}},
+    {"pose_metric_on_closed_form_robot",
+     set("/metric", {{"type", "pose"}}),
+     {"metric.type: pose needs a multibody robot model"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cli, RejectsInvalidInput, ::testing::ValuesIn(kBadInputs),
@@ -524,7 +598,8 @@ TEST(CliList, DescribesEveryRegisteredPart) {
   }
   // Each entry is one line: two spaces, the name, padding, a description.
   for (const std::string name :
-       {"paper_mobile_3r", "arc_length", "kinetic_energy", "rk4", "shooting"}) {
+       {"paper_mobile_3r", "urdf", "dh", "chain", "puma560", "panda", "ur5", "paper_arm",
+        "arc_length", "pose", "kinetic_energy", "rk4", "shooting"}) {
     const size_t at = r.out.find("\n  " + name + " ");
     ASSERT_NE(at, std::string::npos) << name << " not listed in:\n" << r.out;
     const size_t end = r.out.find('\n', at + 1);
@@ -532,6 +607,46 @@ TEST(CliList, DescribesEveryRegisteredPart) {
     description.erase(0, description.find_first_not_of(' '));
     EXPECT_GE(description.size(), 10u) << name << " has no description";
   }
+}
+
+TEST(CliInspect, PrintsTheMetricAtAState) {
+  // The paper's arm (arc length, unit links) at θ = (0.3, 0.5, 0.9): G of eq (19) and the spray,
+  // which keeps the end effector on a straight line (J a + J̇ q̇ = 0 is checked in the metric
+  // tests; here the numbers are the CLI's own).
+  Sandbox box;
+  const json config = {{"robot", {{"model", "paper_mobile_3r"}, {"d", 0.0}, {"h", 0.0}}},
+                       {"metric", {{"type", "arc_length"}}}};
+  const fs::path path = box.write_config("config.json", config);
+  const CliRun r = box.run(
+      {"inspect", path.string(), "--joints", "0.3,0.5,0.9", "--velocity", "0.1, -0.2, 0.3"});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.err;
+  const json out = json::parse(r.out);
+  const double c2 = std::cos(0.5), c23 = std::cos(1.4), c3 = std::cos(0.9);
+  const double expected[3][3] = {
+      {(c2 + c23) * (c2 + c23), 0, 0}, {0, 2 + 2 * c3, 1 + c3}, {0, 1 + c3, 1}};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(out["G"][i][j].get<double>(), expected[i][j], 1e-14) << i << j;
+    }
+  }
+  EXPECT_EQ(out["frame"]["name"], "end_effector");
+  EXPECT_EQ(out["acceleration"].size(), 3u);
+  EXPECT_GT(out["condition_number"].get<double>(), 1.0);
+  const double speed = out["speed"].get<double>();
+  const double v[3] = {0.1, -0.2, 0.3};
+  double vGv = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) vGv += v[i] * expected[i][j] * v[j];
+  EXPECT_NEAR(speed, vGv, 1e-14);
+
+  // A configuration of the wrong length is invalid input, named by its option.
+  const CliRun bad = box.run({"inspect", path.string(), "--joints", "0.3,0.5"});
+  expect_one_error_line(bad);
+  EXPECT_NE(bad.err.find("--joints: expected 3 values, got 2"), std::string::npos) << bad.err;
+  const CliRun junk = box.run({"inspect", path.string(), "--joints", "0.3,x,1"});
+  expect_one_error_line(junk);
+  EXPECT_NE(junk.err.find("--joints: expected comma-separated numbers"), std::string::npos)
+      << junk.err;
 }
 
 // ---------------------------------------------------------------------------------------------
