@@ -393,7 +393,7 @@ def rowwise_max(a):
 
 
 def common_samples(t0, t):
-    """Indices (i0, i) of the samples where t0[i0] == t[i] (to 1e-9 of the span): runs are
+    """Indices (i0, i) of the samples where t0[i0] == t[i] (to 1e-9 of max |t0|): runs are
     compared where both were sampled, never through interpolation, which would add its own
     error to the difference."""
     if t.shape == t0.shape and np.array_equal(t, t0):
