@@ -21,7 +21,7 @@ namespace geo {
 /// Then G = CRBA, the spray is ABA with τ = 0 and gravity off (O(n)), its tangent map ABA's
 /// analytical derivatives, and ∂G/∂q_k = C(q, e_k) + C(q, e_k)ᵀ from the Coriolis matrix. For the
 /// pullbacks, ABA with τ = 0 solves exactly G a = −Jᵀ(J̇q̇), J̇q̇ the frame's classical
-/// acceleration at q̈ = 0 (docs/theory.md eq T6): the metric model's RNEA at q̈ = 0 is Jᵀ(J̇q̇).
+/// acceleration at q̈ = 0 (docs/theory.md eq T5): the metric model's RNEA at q̈ = 0 is Jᵀ(J̇q̇).
 /// Singular where the smallest articulated-body pivot is below singular_rcond() times the
 /// largest (a bound that is at least 1/κ₂(G)).
 class InertialMetric final : public Metric {
