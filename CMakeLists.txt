@@ -60,7 +60,8 @@ target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT pinocchio::pinocchio_default
   pinocchio::pinocchio_parsers example-robot-data::example-robot-data)
 # Where the built-in robot descriptions (robots/*.json) are read from.
-target_compile_definitions(geo_core PUBLIC GEO_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
+target_compile_definitions(geo_core PUBLIC GEO_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots"
+  COAL_DISABLE_HPP_FCL_WARNINGS)
 target_compile_options(geo_core PRIVATE ${GEO_WARNINGS})
 
 add_executable(geodesic experiments/main.cc)

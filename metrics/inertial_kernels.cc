@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -147,7 +148,9 @@ bool spray(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecO
   check_state(model, q, v);
   check_size(a.size(), model.nv, "a");
   const ConstVecRef tau(kd.tau);
-  pinocchio::aba(model, kd.data, q, v, tau, pinocchio::Convention::LOCAL);
+  // WORLD measured 9-14 % faster than LOCAL for n = 7 … 100 (bench/), and it leaves kd.data in
+  // the state that computeABADerivatives(model, data) expects.
+  pinocchio::aba(model, kd.data, q, v, tau, pinocchio::Convention::WORLD);
   a = kd.data.ddq;
   return regular(model, kd, a, singular_rcond);
 }

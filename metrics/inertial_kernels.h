@@ -1,11 +1,12 @@
 #pragma once
 
-#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
+
+#include "core/types.h"
 
 /// Metric kernels on Pinocchio models: the tensor G(q), the geodesic spray a(q, v) = −Γ(q)(v, v),
 /// its tangent map and ∂G/∂q of every metric that is the kinetic energy of some rigid-body model.
@@ -37,15 +38,6 @@
 /// the tests (revolute, prismatic); the kernels themselves accept any Pinocchio joint that
 /// ABA supports (no mimic joints).
 namespace geo::inertial {
-
-/// Parameter types, identical to those of geo's core/types.h: read-only inputs bind any
-/// contiguous vector or matrix by const reference; writable outputs are Refs passed by value.
-/// A non-contiguous argument (e.g. a row of a column-major matrix) makes Eigen copy it into a
-/// temporary, which allocates.
-using VecIn = const Eigen::Ref<const Eigen::VectorXd>&;
-using VecOut = Eigen::Ref<Eigen::VectorXd>;
-using MatIn = const Eigen::Ref<const Eigen::MatrixXd>&;
-using MatOut = Eigen::Ref<Eigen::MatrixXd>;
 
 /// Threshold on min D / max D below which the spray counts as singular (the workbench's
 /// Metric::singular_rcond() default).
@@ -93,7 +85,8 @@ struct KernelData {
 /// G(q), n × n, symmetric (crba of the metric model; its upper triangle mirrored).
 void tensor(const pinocchio::Model& model, KernelData& kd, VecIn q, MatOut G);
 
-/// The geodesic acceleration a = −Γ(q)(v, v): ABA on the metric model with τ = 0 (O(n)).
+/// The geodesic acceleration a = −Γ(q)(v, v): ABA (WORLD convention) on the metric model with
+/// τ = 0, O(n).
 /// Returns false, leaving `a` unspecified, where the pivot test flags G singular
 /// (pivot_ratio() < singular_rcond, or a non-finite pivot or acceleration).
 bool spray(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecOut a,

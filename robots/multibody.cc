@@ -207,6 +207,12 @@ Eigen::MatrixXd MultibodyRobot::frame_jacobian(VecIn q, int frame) const {
 }
 
 IkResult MultibodyRobot::inverse_kinematics(const IkTarget& target, VecIn seed) const {
+  if (target.position.size() != 3 || seed.size() != dof()) {
+    throw std::invalid_argument("IK target of " + name_ + ": expected 3 position values and " +
+                                std::to_string(dof()) + " seed values, got " +
+                                std::to_string(target.position.size()) + " and " +
+                                std::to_string(seed.size()));
+  }
   multibody::IkTarget goal;
   goal.position = target.position.head<3>();
   goal.rotation = target.rotation;
@@ -314,7 +320,7 @@ std::unique_ptr<RobotModel> MultibodyRobot::chain_from_params(Params& params,
 
 std::unique_ptr<RobotModel> MultibodyRobot::builtin_from_params(const std::string& name,
                                                                 Params& params,
-                                                                const std::string& /*base_dir*/) {
+                                                                const std::string& base_dir) {
   const std::filesystem::path file = std::filesystem::path(GEO_ROBOTS_DIR) / (name + ".json");
   std::ifstream in(file);
   if (!in) throw ConfigError(params.field("model"), "cannot open " + file.string());
@@ -331,9 +337,10 @@ std::unique_ptr<RobotModel> MultibodyRobot::builtin_from_params(const std::strin
   Params inner = params.reread(merged);
   std::unique_ptr<RobotModel> robot;
   if (model == "dh") {
-    robot = dh_from_params(inner, GEO_ROBOTS_DIR);
+    robot = dh_from_params(inner, base_dir);
   } else if (model == "urdf") {
-    robot = urdf_from_params(inner, GEO_ROBOTS_DIR);
+    // A relative `file` the config overrides is the config's, else robots/' (urdf_path).
+    robot = urdf_from_params(inner, base_dir);
   } else {
     throw ConfigError(params.field("model"), file.string() + ": expected model dh or urdf");
   }

@@ -14,6 +14,7 @@
 #include <numbers>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -53,12 +54,15 @@ std::unique_ptr<RobotModel> make_robot(const json& node) {
   return robot;
 }
 
+/// The multibody robot behind `robot`; throws (a test failure) for a closed-form model.
 const MultibodyRobot& as_multibody(const RobotModel& robot) {
-  EXPECT_NE(robot.multibody(), nullptr) << robot.name();
+  if (robot.multibody() == nullptr) {
+    throw std::logic_error(std::string(robot.name()) + " is not a multibody robot");
+  }
   return *robot.multibody();
 }
 
-/// The metric `type` of the registry on `robot`, with the parameters of `extra`.
+/// The metric `type` of the registry on `robot`, with the other parameters of `node`.
 std::unique_ptr<Metric> make_metric(const std::string& type, const RobotModel& robot,
                                     json node = json::object()) {
   node["type"] = type;
@@ -653,13 +657,15 @@ TEST(RobotConfig, DhErrorsNameTheField) {
                "expected upper >= lower");
   expect_error(dh_config(2, {{"lenght", 1.0}}), "robot.links[2].lenght", "");
   expect_error({{"model", "dh"}, {"links", json::array()}}, "robot.links",
-               "expected a non-empty array of DH links");
+               "expected a non-empty array of objects");
   json tip = dh_config(0, json::object());
   tip["tip"] = "foo";
   expect_error(tip, "robot.tip", "unknown frame \"foo\"; expected ");
   // A DH table's own checks (here: joint names unique) name the link's field too.
   json names = dh_config(1, {{"name", "joint1"}});
   expect_error(names, "robot.links[1].name", "duplicate \"joint1\"");
+  expect_error(dh_config(0, {{"name", "link2"}}), "robot.links[0].name",
+               "reserved frame name \"link2\"");
 }
 
 TEST(RobotConfig, CorkesPumaLink1IsAcceptedAndIsARotorAboutTheJointAxis) {
