@@ -4,8 +4,8 @@
 //    `partials` (acceleration_tangent with no direction: ABA's derivatives [∂a/∂q ∂a/∂v] alone),
 //    `tangent-n` (the single-shooting load: n directions, dq = 0, dv = I) and `tangent-2n` (the
 //    variational load: 2n directions, dq = [I 0], dv = [0 I]);
-//  - chain_scaling/<kernel>/<n>: the same kernels of kinetic_energy on the generated chain, for
-//    the fitted exponent of time ∝ n^p (scripts/bench_table.py);
+//  - chain_scaling/<kernel>/<n>: spray, tensor, partials and tangent-2n of kinetic_energy on the
+//    generated chain, n = 10..400, for the fitted exponent of time ∝ n^p (scripts/bench_table.py);
 //  - mb_setup/panda/kinetic_energy/shooting-system: what every shooting solve builds before its
 //    first step (ShootingSystem: three metric workspaces, G(q_start), the Newton workspace);
 //  - mb_bvp/<robot>/<metric>/<discretisation>/<strategy>: BVP solves (the Panda's kinetic
@@ -589,9 +589,7 @@ bool register_multibody_benchmarks() {
       {panda(), metric_config("kinetic_energy"), all},
       {panda(), metric_config("arc_length", 1e-3), loads},
       {panda(), metric_config("pose", 1e-3), loads},
-      {ur5(), metric_config("kinetic_energy"), loads},
       {ur5(), metric_config("pose"), loads},
-      {puma(), metric_config("kinetic_energy"), loads},
       {puma(), metric_config("pose"), loads},
   };
   for (const RhsCase& r : rhs) {
@@ -612,8 +610,9 @@ bool register_multibody_benchmarks() {
   for (const int n : {10, 20, 30, 50, 70, 100, 200, 400}) {
     chains.push_back(std::make_unique<Scene>(chain(n)));
     const Scene& scene = *chains.back();
-    for (const Kernel k : {Kernel::kSpray, Kernel::kTensor, Kernel::kPartials, Kernel::kTangentN,
-                           Kernel::kTangent2N}) {
+    // The tangent map alone and with the variational load (the n-direction load lies between).
+    for (const Kernel k :
+         {Kernel::kSpray, Kernel::kTensor, Kernel::kPartials, Kernel::kTangent2N}) {
       const std::string name =
           std::string("chain_scaling/") + kernel_name(k) + "/" + std::to_string(n);
       benchmark::RegisterBenchmark(name.c_str(), [&scene, k](benchmark::State& state) {
@@ -623,7 +622,9 @@ bool register_multibody_benchmarks() {
   }
 
   // The Panda's kinetic-energy BVP to boundary error 1e-10.
-  for (const int steps : {5, 10, 20, 25, 30, 50, 100})
+  // 21 steps: the fewest whose speed drift at t = 1 stays within speed_tol (20 steps drift by
+  // 1.0e-6, just above it: status inaccurate).
+  for (const int steps : {5, 10, 20, 21, 25, 50, 100})
     add_panda_case("rk4-" + std::to_string(steps), rk4_run(steps, 1e-10));
   // CVODE (Adams) at three tolerances, atol = rtol / 100 (CVODE's default atol 1e-12 costs
   // 1.5 to 2 times the steps at rtol 1e-6 and 1e-8).

@@ -19,8 +19,11 @@ else
   cmake --build "$build_dir" -j"$(nproc)" --target geo_bench
 fi
 mkdir -p results/figures
+# Random interleaving spreads each benchmark's repetitions over the whole run, so that a burst of
+# load from elsewhere on the machine spoils one repetition of many benchmarks (which the median
+# discards) rather than all of one.
 "$build_dir"/geo_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-  --benchmark_min_time=0.2 \
+  --benchmark_min_time=0.2 --benchmark_enable_random_interleaving=true \
   --benchmark_out=results/bench.json --benchmark_out_format=json "$@"
 # Also replaces the NaN Google Benchmark writes for some counters, so bench.json stays JSON.
 python3 scripts/bench_table.py results/bench.json results/BENCHMARKS.md

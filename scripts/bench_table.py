@@ -148,6 +148,9 @@ def select(doc):
             named.add(b["run_name"])
     for b in rows:
         b["cpu_us"] = b["cpu_time"] * TO_US[b.get("time_unit", "ns")]
+    # Registration order (scripts/bench.sh interleaves the repetitions at random, and the JSON
+    # lists them in the order they ran).
+    rows.sort(key=lambda b: (b.get("family_index", 0), b.get("per_family_instance_index", 0)))
     return rows
 
 
