@@ -15,7 +15,7 @@
 
 namespace geo {
 
-/// Planners the geodesic is compared against (model.md §4: the paper's claim that the geodesic
+/// Planners the geodesic is compared against (docs/theory.md §7: the paper's claim that the geodesic
 /// beats polynomial and heuristic planners). Each gives exact, analytic derivatives.
 enum class BaselineKind {
   kJointLinear,  ///< "joint_linear": q0 + t (q1 − q0)

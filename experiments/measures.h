@@ -8,7 +8,7 @@
 
 namespace geo {
 
-/// The measures every run reports (model.md §5), from a sampled trajectory on t ∈ [0, 1].
+/// The measures every run reports (docs/theory.md §8), from a sampled trajectory on t ∈ [0, 1].
 struct Measures {
   double boundary_error = 0.0;   ///< max |q(1) − q_goal|
   double straightness = 0.0;     ///< max distance of the task path from its end-to-end segment

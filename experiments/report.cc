@@ -60,7 +60,7 @@ void check_result(const json& doc) {
 std::string report_markdown(const json& doc) {
   check_result(doc);
   const json& runs = doc["runs"];
-  // Measure columns: the standard ones in model.md §5's order, the reference errors where any
+  // Measure columns: the standard ones in docs/theory.md §8's order, the reference errors where any
   // run has them, then every other measure present, by name.
   const std::vector<std::string> standard = {
       "boundary_error", "reference_error", "reference_qd_error", "straightness",

@@ -323,7 +323,7 @@ TEST(Rk4, InvalidArgumentsAreStatuses) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Measures (model.md §5)
+// Measures (docs/theory.md §8)
 
 TEST(Measures, IntegrateSamplesExactForCubics) {
   // ∫ (a + b t + c t² + d t³) over [t0, t1]; Simpson and its 3/8 closure are exact for cubics,

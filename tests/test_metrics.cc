@@ -581,7 +581,7 @@ TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Singular configurations (model.md §2: det G = r² (l2 l3 s3)²)
+// Singular configurations (docs/theory.md §7: det G = r² (l2 l3 s3)²)
 
 /// Every route to the connection must refuse q.
 void expect_singular(const Metric& metric, const Eigen::Vector3d& q) {

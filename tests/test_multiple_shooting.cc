@@ -1,6 +1,6 @@
 // Multiple shooting (ShootingOptions::segments > 1) on the paper's arm with the arc-length
 // metric, whose geodesics are, by theorem, q(t) = IK(p0 + t (p1 − p0)) on one IK branch
-// (model.md §1): a closed-form reference for every trajectory below.
+// (docs/theory.md §2): a closed-form reference for every trajectory below.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Single shooting on the paper's case (model.md Finding 1: d = h = 0). The arc-length geodesic
+// Single shooting on the paper's case (docs/theory.md §7, finding 1: d = h = 0). The arc-length geodesic
 // between two IK solutions is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on the same branch: a
 // closed-form reference for the trajectory, its derivatives and every measure.
 #include <gtest/gtest.h>
@@ -77,7 +77,7 @@ bool all_finite(const Trajectory& traj) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Inverse kinematics (model.md Finding 1)
+// Inverse kinematics (docs/theory.md §7, finding 1)
 
 TEST(PaperIk, ReachableReadingMatchesModelDoc) {
   const PaperCase c;
@@ -87,7 +87,7 @@ TEST(PaperIk, ReachableReadingMatchesModelDoc) {
   ASSERT_EQ(up2.size(), 3);
   ASSERT_EQ(down1.size(), 3);
   ASSERT_EQ(down2.size(), 3);
-  // model.md quotes 6 decimals.
+  // docs/theory.md §7 quotes 6 decimals.
   EXPECT_LE((up1 - Eigen::Vector3d(0.036230, 0.509484, 0.787968)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LE((up2 - Eigen::Vector3d(0.207950, 0.566151, 0.895163)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LE((down1 - Eigen::Vector3d(0.036230, 1.297451, -0.787968)).cwiseAbs().maxCoeff(), 1e-6);

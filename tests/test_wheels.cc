@@ -1,5 +1,5 @@
 // The differential-drive platform (eq 14) and its two metrics: eq (16) as printed
-// (paper_wheel) and the exact pullback JᵀJ (wheel_arc_length), model.md §3. Closed forms of both
+// (paper_wheel) and the exact pullback JᵀJ (wheel_arc_length), docs/theory.md §7. Closed forms of both
 // metrics and of det JᵀJ, exact derivatives against finite differences, the generic Christoffel
 // route against the closed-form sprays, geodesics by shooting against the closed-form straight
 // line, the singular set s = θr + θl = 0, IK, and the nonholonomic report (Finding 3).
@@ -57,7 +57,7 @@ Eigen::Matrix2d eq16(const Eigen::Vector2d& q, const DifferentialDriveParams& p)
   return G;
 }
 
-/// The exact pullback of eq (14) in closed form (model.md Finding 2).
+/// The exact pullback of eq (14) in closed form (docs/theory.md §7, finding 2).
 Eigen::Matrix2d exact_pullback(const Eigen::Vector2d& q, const DifferentialDriveParams& p) {
   const double k = k_of(q, p);
   Eigen::Matrix2d G;
@@ -166,7 +166,7 @@ TEST(DifferentialDrive, DerivativesMatchFiniteDifferences) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The metrics in closed form (eq 16 and model.md Finding 2)
+// The metrics in closed form (eq 16 and docs/theory.md §7, finding 2)
 
 TEST(WheelMetrics, ClosedForms) {
   std::mt19937 rng(16);
@@ -362,7 +362,7 @@ TEST(DifferentialDrive, NearestEquivalentIsTheNearestSamePose) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The nonholonomic report (model.md Finding 3)
+// The nonholonomic report (docs/theory.md §7, finding 3)
 
 /// Samples of q(t) and q̇(t) at n equally spaced t on [0, 1].
 template <class Q, class Qd>
