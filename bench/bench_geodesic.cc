@@ -31,7 +31,7 @@ Eigen::VectorXd position_ik(const geo::RobotModel& robot, const Eigen::Vector3d&
   return robot.inverse_kinematics(target, Eigen::VectorXd::Zero(robot.dof())).q;
 }
 
-/// The paper's reachable reading (model.md Finding 1): arm base at the platform centroid.
+/// The paper's reachable reading (docs/theory.md §7, finding 1): arm base at the platform centroid.
 struct PaperCase {
   geo::PaperMobile3r robot{[] {
     geo::PaperMobile3rParams params;  // no joint limits
