@@ -1,5 +1,5 @@
 // Shared helpers of the unit tests: random configurations of the paper's 3R arm, the paper's
-// reachable case (model.md Finding 1) and central finite differences.
+// reachable case (docs/theory.md §7, finding 1) and central finite differences.
 #pragma once
 
 #include <algorithm>
