@@ -1,10 +1,13 @@
 #include "metrics/arc_length.h"
 
+#include <type_traits>
+
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "metrics/inertial.h"
 #include "metrics/pullback.h"
+#include "robots/paper_mobile_3r.h"
 
 namespace geo {
 
@@ -88,25 +91,40 @@ template <int N>
 struct SquareFixed {
   using MatN = Eigen::Matrix<double, N, N>;
   using VecN = Eigen::Matrix<double, N, 1>;
-  MatN J, J_dot, J_inv, T;
-  std::array<MatN, N> dJ;
+  closed_form::FixedJet<N> jet;
+  MatN J_dot, J_inv;
   VecN v, a;
 
-  void load(const TaskJet& jet) {
-    J = jet.J;
-    for (int k = 0; k < N; ++k) dJ[k] = jet.dJ[k];
+  /// Loads J, dJ (and T when `third`) of `task`, a Map: through its fixed_jet() when Map has
+  /// one, else copied from evaluate().
+  template <class Map>
+  void load(const TaskMap& task, VecIn q, bool third) {
+    if constexpr (std::is_same_v<Map, TaskMap>) {
+      TaskJet dynamic;
+      TaskMat T;
+      if (third) {
+        task.evaluate_with_third(q, v, dynamic, T);
+        jet.T = T;
+      } else {
+        task.evaluate(q, dynamic);
+      }
+      jet.J = dynamic.J;
+      for (int k = 0; k < N; ++k) jet.dJ[k] = dynamic.dJ[k];
+    } else {
+      static_cast<const Map&>(task).fixed_jet(q, third ? &v : nullptr, jet);
+    }
   }
 
   bool solve(double singular_rcond) {
-    J_dot = v[0] * dJ[0];
-    for (int k = 1; k < N; ++k) J_dot += v[k] * dJ[k];
+    J_dot = v[0] * jet.dJ[0];
+    for (int k = 1; k < N; ++k) J_dot += v[k] * jet.dJ[k];
     const VecN h = J_dot * v;
-    const MatN G = J.transpose() * J;
+    const MatN G = jet.J.transpose() * jet.J;
     const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
     // As pullback::reciprocal_condition; a NaN counts as singular.
     const double rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
     if (!(rcond >= singular_rcond)) return false;
-    J_inv = J.inverse();
+    J_inv = jet.J.inverse();
     a.noalias() = -(J_inv * h);
     return true;
   }
@@ -114,8 +132,8 @@ struct SquareFixed {
   /// da.col(c) for every column of (dq, dv), after solve() with T loaded.
   void tangent(MatIn dq, MatIn dv, MatOut da) const {
     MatN K;
-    for (int k = 0; k < N; ++k) K.col(k).noalias() = dJ[k] * a;
-    K += T;
+    for (int k = 0; k < N; ++k) K.col(k).noalias() = jet.dJ[k] * a;
+    K += jet.T;
     const MatN A_q = -(J_inv * K);
     const MatN A_v = -2.0 * (J_inv * J_dot);
     for (Eigen::Index c = 0; c < dq.cols(); ++c) {
@@ -127,28 +145,22 @@ struct SquareFixed {
   }
 };
 
-template <int N>
+template <int N, class Map>
 bool square_acceleration(const TaskMap& task, double rcond, VecIn q, VecIn v, VecOut a) {
   SquareFixed<N> p;
-  TaskJet jet;
-  task.evaluate(q, jet);
-  p.load(jet);
   p.v = v;
+  p.template load<Map>(task, q, false);
   if (!p.solve(rcond)) return false;
   a = p.a;
   return true;
 }
 
-template <int N>
+template <int N, class Map>
 bool square_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn dq, MatIn dv,
                     VecOut a, MatOut da) {
   SquareFixed<N> p;
-  TaskJet jet;
-  TaskMat T;
-  task.evaluate_with_third(q, v, jet, T);
-  p.load(jet);
-  p.T = T;
   p.v = v;
+  p.template load<Map>(task, q, true);
   if (!p.solve(rcond)) return false;
   p.tangent(dq, dv, da);
   a = p.a;
@@ -191,12 +203,15 @@ bool pullback_tangent(const TaskMap& task, double rcond, VecIn q, VecIn v, MatIn
 ArcLengthMetric::ArcLengthMetric(const TaskMap& task, std::string name)
     : task_(task), name_(std::move(name)) {
   const bool square = task.task_dim() == task.dof();
-  if (square && task.dof() == 3) {
-    spray_ = &square_acceleration<3>;
-    tangent_ = &square_tangent<3>;
+  if (dynamic_cast<const PaperArmPoint*>(&task) != nullptr) {
+    spray_ = &square_acceleration<3, PaperArmPoint>;
+    tangent_ = &square_tangent<3, PaperArmPoint>;
+  } else if (square && task.dof() == 3) {
+    spray_ = &square_acceleration<3, TaskMap>;
+    tangent_ = &square_tangent<3, TaskMap>;
   } else if (square && task.dof() == 2) {
-    spray_ = &square_acceleration<2>;
-    tangent_ = &square_tangent<2>;
+    spray_ = &square_acceleration<2, TaskMap>;
+    tangent_ = &square_tangent<2, TaskMap>;
   } else {
     spray_ = &pullback_acceleration<Eigen::Dynamic, Eigen::Dynamic>;
     tangent_ = &pullback_tangent<Eigen::Dynamic, Eigen::Dynamic>;

@@ -55,6 +55,16 @@ class TaskMap {
   }
 };
 
+/// The derivatives of a square N × N closed-form map at fixed size: J, dJ[k] as in TaskJet and
+/// T(v) as in TaskMap::third_derivative_vv(). The fixed-size pullback kernels
+/// (metrics/arc_length.cc) are template instances on the map's type; a map with a non-virtual
+/// `fixed_jet(q, v, jet)` (v null: no T) is read through it, any other through evaluate().
+template <int N>
+struct FixedJet {
+  Eigen::Matrix<double, N, N> J, T;
+  std::array<Eigen::Matrix<double, N, N>, N> dJ;
+};
+
 /// A point mass of a model (the paper's assumption e): the map from q to its position.
 struct PointMass {
   const TaskMap* map;

@@ -158,6 +158,18 @@ void PaperArmPoint::fill_third(const Trig& t, VecIn v, TaskMat& T) const {
   to_world(T);
 }
 
+void PaperArmPoint::fixed_jet(VecIn q, const Eigen::Vector3d* v,
+                              closed_form::FixedJet<3>& jet) const {
+  const Trig t(q);
+  platform_jet(t, jet.J, jet.dJ);
+  if (v != nullptr) jet.T = platform_third(t, (*v)[0], (*v)[1], (*v)[2]);
+  if (rotated_) {
+    jet.J = world_R_platform_ * jet.J;
+    for (Eigen::Matrix3d& M : jet.dJ) M = world_R_platform_ * M;
+    if (v != nullptr) jet.T = world_R_platform_ * jet.T;
+  }
+}
+
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {
   return {{"elbow", {"up", "down"}}};
 }

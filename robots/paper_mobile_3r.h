@@ -39,6 +39,9 @@ class PaperArmPoint final : public closed_form::TaskMap {
 
   /// The point's world position, eq (17).
   Eigen::Vector3d position(VecIn q) const;
+  /// J, dJ and, if `v` is not null, T(v) at fixed size (the pullback kernel's input; the same
+  /// values as evaluate() and third_derivative_vv()).
+  void fixed_jet(VecIn q, const Eigen::Vector3d* v, closed_form::FixedJet<3>& jet) const;
 
   int dof() const override { return 3; }
   int task_dim() const override { return 3; }
