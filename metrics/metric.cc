@@ -5,10 +5,51 @@
 
 namespace geo {
 
+namespace {
+
+void check(Eigen::Index got, Eigen::Index want, std::string_view metric, const char* what) {
+  if (got != want) {
+    throw std::invalid_argument("metric " + std::string(metric) + ": " + what + " has size " +
+                                std::to_string(got) + ", expected " + std::to_string(want));
+  }
+}
+
+}  // namespace
+
+void Metric::check_sizes(VecIn q, MatOut G) const {
+  const int n = dimension();
+  check(q.size(), n, name(), "q");
+  check(G.rows(), n, name(), "G (rows)");
+  check(G.cols(), n, name(), "G (cols)");
+}
+
+void Metric::check_sizes(VecIn q, VecIn v, VecOut a) const {
+  const int n = dimension();
+  check(q.size(), n, name(), "q");
+  check(v.size(), n, name(), "v");
+  check(a.size(), n, name(), "a");
+}
+
+void Metric::check_directions(MatIn dq, MatIn dv, MatOut da) const {
+  const int n = dimension();
+  check(dq.rows(), n, name(), "dq (rows)");
+  check(dv.rows(), n, name(), "dv (rows)");
+  check(da.rows(), n, name(), "da (rows)");
+  check(dv.cols(), dq.cols(), name(), "dv (cols)");
+  check(da.cols(), dq.cols(), name(), "da (cols)");
+}
+
 void Metric::tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
                                 MetricData& data) const {
   if (!has_tensor_derivatives()) {
     throw std::logic_error("metric " + std::string(name()) + " has no tensor_derivatives()");
+  }
+  check_sizes(q, G);
+  const auto n = static_cast<std::size_t>(dimension());
+  if (dG.size() != n) {
+    throw std::invalid_argument("metric " + std::string(name()) + ": dG holds " +
+                                std::to_string(dG.size()) + " matrices, expected " +
+                                std::to_string(n));
   }
   compute_tensor_derivatives(q, G, dG, data);
 }

@@ -55,9 +55,13 @@ class Metric {
   virtual std::unique_ptr<MetricData> make_data() const = 0;
 
   /// G(q), n × n.
-  void tensor(VecIn q, MatOut G, MetricData& data) const { compute_tensor(q, G, data); }
+  void tensor(VecIn q, MatOut G, MetricData& data) const {
+    check_sizes(q, G);
+    compute_tensor(q, G, data);
+  }
   /// Geodesic acceleration a = −Γ(q)(v, v). False where G is singular.
   bool acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const {
+    check_sizes(q, v, a);
     return compute_acceleration(q, v, a, data);
   }
   /// a as above and, for each column c of (dq, dv), the directional derivative
@@ -65,6 +69,8 @@ class Metric {
   /// flow, and the exact jerk along it (dq = v, dv = a). False where G is singular.
   bool acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a, MatOut da,
                             MetricData& data) const {
+    check_sizes(q, v, a);
+    check_directions(dq, dv, da);
     return compute_acceleration_tangent(q, v, dq, dv, a, da, data);
   }
   /// Whether tensor_derivatives() is implemented: the Christoffel-symbol reference route
@@ -111,6 +117,13 @@ class Metric {
                                           MetricData& data) const;
 
  private:
+  /// Throw std::invalid_argument naming the argument whose size is not the metric's (n, n × n,
+  /// or n × m with the same m for dq, dv and da). Integer comparisons only: nothing allocates
+  /// unless they throw.
+  void check_sizes(VecIn q, MatOut G) const;
+  void check_sizes(VecIn q, VecIn v, VecOut a) const;
+  void check_directions(MatIn dq, MatIn dv, MatOut da) const;
+
   double singular_rcond_ = 1e-12;
 };
 

@@ -1,18 +1,35 @@
 # Unit and end-to-end tests; every test asserts mathematics or the documented CLI contract.
-# Every tests/test_*.cc but the two special binaries below goes into geo_tests.
+# Every tests/test_*.cc but the three special binaries below goes into geo_tests.
 file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
 list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_conformance.cc)
 add_executable(geo_tests ${GEO_TEST_SOURCES})
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(geo_tests)
 
-# The hot loops do not allocate. This binary replaces the global allocator with a counting
-# one, so it is kept apart from the other tests.
+# The product's warning flags on the tests of the kernels (Pinocchio's headers are system headers).
+set_source_files_properties(test_inertial_kernels.cc PROPERTIES COMPILE_OPTIONS "${GEO_WARNINGS}")
+
+# The counting global allocator (allocation_counter.h): program-wide, so it is linked only into
+# the binaries that count, never into geo_tests.
+add_library(geo_allocation_counter OBJECT allocation_counter.cc)
+target_compile_options(geo_allocation_counter PRIVATE ${GEO_WARNINGS})
+
+# The hot loops do not allocate.
 add_executable(geo_alloc_tests test_allocation.cc)
-target_link_libraries(geo_alloc_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
+target_link_libraries(geo_alloc_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
+  GTest::gtest_main)
 gtest_discover_tests(geo_alloc_tests)
+
+# The conformance suite (conformance.h): every robot × metric the product ships, one line each in
+# test_conformance.cc, against the identities of metrics/metric.h. Its own binary because one of
+# its properties (no allocation) needs the counting allocator.
+add_executable(geo_conformance_tests conformance.cc test_conformance.cc)
+target_link_libraries(geo_conformance_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
+  GTest::gtest_main)
+target_compile_options(geo_conformance_tests PRIVATE ${GEO_WARNINGS})
+gtest_discover_tests(geo_conformance_tests)
 
 # The command line, run as a user would: exit codes, messages, files written or not.
 add_executable(geo_cli_tests test_cli.cc)
