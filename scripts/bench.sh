@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up, then run the benchmarks (Release build) and keep their JSON in results/bench.json,
 # their tables in results/BENCHMARKS.md and the chain-scaling plot in
-# results/figures/chain_scaling_rhs.png.
+# results/figures/bench/chain_scaling_rhs.png.
 # Repetitions give medians; 0.2 s per repetition keeps the whole run (bench/bench_geodesic.cc's
 # matrix and bench/bench_multibody.cc's multibody benchmarks) within about three minutes. Extra
 # Google Benchmark flags given as arguments come last and win, e.g.
@@ -18,7 +18,7 @@ else
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
   cmake --build "$build_dir" -j"$(nproc)" --target geo_bench
 fi
-mkdir -p results/figures
+mkdir -p results/figures/bench
 # Random interleaving spreads each benchmark's repetitions over the whole run, so that a burst of
 # load from elsewhere on the machine spoils one repetition of many benchmarks (which the median
 # discards) rather than all of one.
@@ -28,7 +28,7 @@ mkdir -p results/figures
 # Also replaces the NaN Google Benchmark writes for some counters, so bench.json stays JSON.
 python3 scripts/bench_table.py results/bench.json results/BENCHMARKS.md
 if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
-  /usr/bin/python3 scripts/bench_scaling.py results/bench.json results/figures/chain_scaling_rhs.png \
+  /usr/bin/python3 scripts/bench_scaling.py results/bench.json results/figures/bench/chain_scaling_rhs.png \
     || echo "bench.sh: no chain-scaling figure (no chain_scaling benchmarks in this run?)"
 else
   echo "bench.sh: /usr/bin/python3 has no matplotlib (python3-matplotlib): no figure"

@@ -262,7 +262,7 @@ def chain_section(rows):
              f"0.4), q̇_i = 0.6 cos(1.7 i + 0.2). Exponent p of time ∝ n^p fitted by least "
              f"squares on log-log over n = {lo}..{hi}; the local slope between the two largest n "
              f"shows where the asymptotic order takes over. Figure: "
-             f"`results/figures/chain_scaling_rhs.png` (`scripts/bench_scaling.py`).", "",
+             f"`results/figures/bench/chain_scaling_rhs.png` (`scripts/bench_scaling.py`).", "",
              "| n | " + " | ".join(kernels) + " |", "|---|" + "---|" * len(kernels)]
     table = {k: dict(pts) for k, pts in series.items()}
     for n in ns:
