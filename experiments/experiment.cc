@@ -22,19 +22,6 @@ namespace {
 
 using nlohmann::json;
 
-/// The frame a target names (`frame`, default the tip), as an index into robot.frames().
-int target_frame(Params& params, const RobotModel& robot) {
-  if (!params.has("frame")) return 0;
-  const std::string name = params.string("frame");
-  const int frame = robot.find_frame(name);
-  if (frame < 0) {
-    throw ConfigError(params.field("frame"), "unknown frame \"" + name + "\" of " +
-                                                 std::string(robot.name()) + "; expected " +
-                                                 join_alternatives(robot.frames()));
-  }
-  return frame;
-}
-
 /// The rotation of a pose target: `rpy` (roll, pitch, yaw about fixed x, y, z: R = Rz Ry Rx, as
 /// URDF) or a unit `quaternion` (x, y, z, w).
 Eigen::Matrix3d target_rotation(Params& pose) {
@@ -44,11 +31,7 @@ Eigen::Matrix3d target_rotation(Params& pose) {
                                        : "expected rpy (radians) or quaternion (x, y, z, w)");
   }
   if (rpy) {
-    const Eigen::VectorXd a = pose.vector("rpy", 3);
-    return (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
-            Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
-        .toRotationMatrix();
+    return rpy_rotation(pose.vector("rpy", 3));
   }
   const Eigen::VectorXd x = pose.vector("quaternion", 4);
   if (!(std::abs(x.norm() - 1.0) <= 1e-6)) {
@@ -76,7 +59,7 @@ Eigen::VectorXd endpoint(Params& params, const RobotModel& robot,
     return q;
   }
   IkTarget target;
-  target.frame = target_frame(params, robot);
+  target.frame = read_frame(params, robot);
   std::string at = "position";
   if (params.has("pose")) {
     at = "pose";

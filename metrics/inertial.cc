@@ -36,19 +36,6 @@ const MultibodyRobot& require_multibody(const Params& params, const RobotModel& 
   return *multibody;
 }
 
-/// The frame a metric names (`frame`, default the tip).
-int metric_frame(Params& params, const RobotModel& robot) {
-  if (!params.has("frame")) return 0;
-  const std::string name = params.string("frame");
-  const int frame = robot.find_frame(name);
-  if (frame < 0) {
-    throw ConfigError(params.field("frame"), "unknown frame \"" + name + "\" of " +
-                                                 std::string(robot.name()) + "; expected " +
-                                                 join_alternatives(robot.frames()));
-  }
-  return frame;
-}
-
 /// λ >= 0 from `regularization`; refuses a metric whose G is singular everywhere without one:
 /// `rank` task coordinates pulled back through more joints.
 double read_regularization(Params& params, const RobotModel& robot, std::string_view metric,
@@ -100,7 +87,7 @@ InertialMetric::~InertialMetric() = default;
 std::unique_ptr<Metric> InertialMetric::arc_length_from_params(Params& params,
                                                                const RobotModel& robot) {
   const MultibodyRobot& multibody = require_multibody(params, robot, "arc_length");
-  const int frame = metric_frame(params, robot);
+  const int frame = read_frame(params, robot);
   const double lambda = read_regularization(params, robot, "arc_length", 3);
   return finish(std::make_unique<InertialMetric>(multibody, Kind::kArcLength, frame, 0.0, lambda),
                 params);
@@ -108,7 +95,7 @@ std::unique_ptr<Metric> InertialMetric::arc_length_from_params(Params& params,
 
 std::unique_ptr<Metric> InertialMetric::pose_from_params(Params& params, const RobotModel& robot) {
   const MultibodyRobot& multibody = require_multibody(params, robot, "pose");
-  const int frame = metric_frame(params, robot);
+  const int frame = read_frame(params, robot);
   const double w = params.positive("orientation_weight", 1.0);
   const double lambda = read_regularization(params, robot, "pose", 6);
   return finish(std::make_unique<InertialMetric>(multibody, Kind::kPose, frame, w, lambda), params);

@@ -43,11 +43,7 @@ pinocchio::SE3 placement(Params& params) {
   const Eigen::Vector3d rpy =
       params.has("rpy") ? Eigen::Vector3d(params.vector("rpy", 3)) : Eigen::Vector3d::Zero();
   params.finish();
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
-  return pinocchio::SE3(R, xyz);
+  return pinocchio::SE3(rpy_rotation(rpy), xyz);
 }
 
 /// A number >= 0 at `key` (default `fallback`).

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "robots/closed_form.h"
 
 namespace geo {
@@ -69,6 +71,25 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> RobotModel::joint_limits() const {
     upper[i] = js[static_cast<size_t>(i)].upper;
   }
   return {lower, upper};
+}
+
+int read_frame(Params& params, const RobotModel& robot) {
+  if (!params.has("frame")) return 0;
+  const std::string name = params.string("frame");
+  const int frame = robot.find_frame(name);
+  if (frame < 0) {
+    throw ConfigError(params.field("frame"), "unknown frame \"" + name + "\" of " +
+                                                 std::string(robot.name()) + "; expected " +
+                                                 join_alternatives(robot.frames()));
+  }
+  return frame;
+}
+
+Eigen::Matrix3d rpy_rotation(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
 }
 
 namespace closed_form {

@@ -113,6 +113,13 @@ class RobotModel {
   virtual const MultibodyRobot* multibody() const { return nullptr; }
 };
 
+/// The frame a config object names in its `frame` field (default 0, the tip), as an index into
+/// robot.frames(); a ConfigError listing the frames when it has no such frame.
+int read_frame(Params& params, const RobotModel& robot);
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) of rpy = (roll, pitch, yaw), URDF's convention.
+Eigen::Matrix3d rpy_rotation(const Eigen::Vector3d& rpy);
+
 /// Factories receive the `robot` object of a config and the folder that relative file names
 /// (a URDF's `file`) are resolved against.
 using RobotRegistry = Registry<RobotModel, Params&, const std::string&>;
