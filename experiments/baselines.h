@@ -15,8 +15,8 @@
 
 namespace geo {
 
-/// Planners the geodesic is compared against (docs/theory.md §7: the paper's claim that the geodesic
-/// beats polynomial and heuristic planners). Each gives exact, analytic derivatives.
+/// Planners the geodesic is compared against (docs/theory.md §7: the paper's claim that the
+/// geodesic beats polynomial and heuristic planners). Each gives exact, analytic derivatives.
 enum class BaselineKind {
   kJointLinear,  ///< "joint_linear": q0 + t (q1 − q0)
   kQuintic,  ///< "quintic": q0 + (q1 − q0) s(t), s = 10t³ − 15t⁴ + 6t⁵ (s', s'' = 0 at ends)

@@ -10,10 +10,10 @@ namespace geo {
 /// The paper's wheel metric, eq (16) as printed, on q = (θr, θl):
 ///   G = (r²/4)(1 + k) I,   k = (r s / b)²,   s = θr + θl.
 /// It is the diagonal of the exact pullback JᵀJ of eq (14), (r²/4)[[1 + k, 1 − k], [1 − k, 1 + k]],
-/// with the off-diagonal 1 − k dropped (docs/theory.md §7, finding 2), so its geodesics do not drive the
-/// platform along a straight line. G is conformally flat, G = φ(s) I with
-/// φ = (r²/4)(1 + c s²), c = (r/b)², and never singular (its reciprocal condition number is 1).
-/// Its connection in closed form, with w = ∂s/∂q = (1, 1) and λ = φ'/(2φ) = c s / (1 + c s²):
+/// with the off-diagonal 1 − k dropped (docs/theory.md §7, finding 2), so its geodesics do not
+/// drive the platform along a straight line. G is conformally flat, G = φ(s) I with φ = (r²/4)(1 +
+/// c s²), c = (r/b)², and never singular (its reciprocal condition number is 1). Its connection in
+/// closed form, with w = ∂s/∂q = (1, 1) and λ = φ'/(2φ) = c s / (1 + c s²):
 ///   Γⁱ_kj vᵏ vʲ = λ (2 (w·v) vⁱ − |v|² wⁱ),   so   a = λ (|v|² w − 2 (w·v) v).
 class PaperWheelMetric final : public Metric {
  public:

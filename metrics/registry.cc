@@ -27,7 +27,8 @@ const MetricRegistry& metric_registry() {
            &KineticEnergyMetric::from_params},
           {"paper_wheel",
            "the paper's wheel metric, eq (16) as printed: (r²/4)(1 + (r s / b)²) I, s = θr + θl, "
-           "the diagonal of the exact pullback (docs/theory.md §7, finding 2); robot differential_drive",
+           "the diagonal of the exact pullback (docs/theory.md §7, finding 2); robot "
+           "differential_drive",
            &PaperWheelMetric::from_params},
           {"wheel_arc_length",
            "the exact pullback JᵀJ of eq (14), whose geodesics drive the platform along a straight "

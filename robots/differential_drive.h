@@ -21,8 +21,8 @@ struct DifferentialDriveParams {
 /// a polar angle, so the map is singular at s = 0 (the origin), where Φ is undetermined.
 ///
 /// Eq (14) is holonomic: the pose is a function of the wheel angles. A real differential drive
-/// is not (docs/theory.md §7, finding 3); trajectory_report() drives a planned wheel trajectory through
-/// the real kinematics and reports how far it ends from the eq-14 pose.
+/// is not (docs/theory.md §7, finding 3); trajectory_report() drives a planned wheel trajectory
+/// through the real kinematics and reports how far it ends from the eq-14 pose.
 class DifferentialDrive final : public closed_form::ClosedFormRobot, public closed_form::TaskMap {
  public:
   using TaskJet = closed_form::TaskJet;

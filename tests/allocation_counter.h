@@ -1,5 +1,5 @@
 // A counting global allocator for the tests that prove the hot paths do not touch the heap
-// (style.md §3): linked into the binaries that need it (geo_alloc_tests,
+// (README, "How it works"): linked into the binaries that need it (geo_alloc_tests,
 // geo_conformance_tests), never into geo_tests, because the replacement is program-wide.
 //
 // Two entry points are counted: every form of operator new, and the C allocator. Eigen's

@@ -1,8 +1,8 @@
 // The hot paths (geodesic right-hand sides, RK4 steps, Newton iterations) must not touch the
-// heap (style.md §3). This binary links tests/allocation_counter.cc, which replaces the global
-// allocation functions with counting ones (operator new and the C allocator, which Eigen uses);
-// they count only while a Counting scope is open, and the positive controls below show that both
-// routes are seen.
+// heap (README, "How it works"). This binary links tests/allocation_counter.cc, which replaces the
+// global allocation functions with counting ones (operator new and the C allocator, which Eigen
+// uses); they count only while a Counting scope is open, and the positive controls below show that
+// both routes are seen.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
 // Baseline planners and the experiment driver's closed-form reference, sweeps and repeats, on
-// the paper's reachable case (docs/theory.md §7, finding 1: d = h = 0). The arc-length geodesic between
-// two IK solutions on one branch is the cartesian line, a theorem (docs/theory.md §2): the baseline of
-// that name is the closed form every solver is measured against.
+// the paper's reachable case (docs/theory.md §7, finding 1: d = h = 0). The arc-length geodesic
+// between two IK solutions on one branch is the cartesian line, a theorem (docs/theory.md §2): the
+// baseline of that name is the closed form every solver is measured against.
 #include <gtest/gtest.h>
 
 #include <algorithm>

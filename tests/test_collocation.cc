@@ -1,6 +1,6 @@
-// Collocation (direct transcription solved with Ipopt) on the paper's case (docs/theory.md §7, finding 1:
-// d = h = 0), whose arc-length geodesic is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on one IK
-// branch: a closed-form reference for the nodal values, the interpolant and the orders.
+// Collocation (direct transcription solved with Ipopt) on the paper's case (docs/theory.md §7,
+// finding 1: d = h = 0), whose arc-length geodesic is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on
+// one IK branch: a closed-form reference for the nodal values, the interpolant and the orders.
 #include <gtest/gtest.h>
 
 #include <cmath>

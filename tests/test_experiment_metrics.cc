@@ -1,6 +1,6 @@
 // Runs planned with different metrics in one experiment (`runs[i].metric`) and measured on
-// common scales (`measure_metrics`), on the paper's reachable case (docs/theory.md §7, finding 1). The
-// assertions are variational facts: a geodesic minimises its own metric's energy among curves
+// common scales (`measure_metrics`), on the paper's reachable case (docs/theory.md §7, finding 1).
+// The assertions are variational facts: a geodesic minimises its own metric's energy among curves
 // with the same ends, and E ≥ L² on [0, 1] (Cauchy–Schwarz) with equality at constant speed.
 #include <gtest/gtest.h>
 

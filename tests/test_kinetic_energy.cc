@@ -1,5 +1,5 @@
-// The kinetic-energy metric of the paper's arm (docs/theory.md §2, §2 assumption e): point masses at
-// link 1's end, the elbow and the end effector. Their task maps against closed forms and finite
+// The kinetic-energy metric of the paper's arm (docs/theory.md §2, §2 assumption e): point masses
+// at link 1's end, the elbow and the end effector. Their task maps against closed forms and finite
 // differences; G = Σ mᵢ JᵢᵀJᵢ in closed form and against the mass matrix of an independent
 // recursive Newton–Euler; the spray against the generic Christoffel route and against the free
 // motion −M⁻¹ C q̇; energy conservation under RK4; the geodesic between the paper's endpoints.

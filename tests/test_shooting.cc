@@ -1,6 +1,6 @@
-// Single shooting on the paper's case (docs/theory.md §7, finding 1: d = h = 0). The arc-length geodesic
-// between two IK solutions is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on the same branch: a
-// closed-form reference for the trajectory, its derivatives and every measure.
+// Single shooting on the paper's case (docs/theory.md §7, finding 1: d = h = 0). The arc-length
+// geodesic between two IK solutions is, by theorem, q(t) = IK(P1 + t (P2 − P1)) on the same branch:
+// a closed-form reference for the trajectory, its derivatives and every measure.
 #include <gtest/gtest.h>
 
 #include <cmath>

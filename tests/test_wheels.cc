@@ -1,8 +1,8 @@
 // The differential-drive platform (eq 14) and its two metrics: eq (16) as printed
-// (paper_wheel) and the exact pullback JᵀJ (wheel_arc_length), docs/theory.md §7. Closed forms of both
-// metrics and of det JᵀJ, exact derivatives against finite differences, the generic Christoffel
-// route against the closed-form sprays, geodesics by shooting against the closed-form straight
-// line, the singular set s = θr + θl = 0, IK, and the nonholonomic report (Finding 3).
+// (paper_wheel) and the exact pullback JᵀJ (wheel_arc_length), docs/theory.md §7. Closed forms of
+// both metrics and of det JᵀJ, exact derivatives against finite differences, the generic
+// Christoffel route against the closed-form sprays, geodesics by shooting against the closed-form
+// straight line, the singular set s = θr + θl = 0, IK, and the nonholonomic report (Finding 3).
 #include <gtest/gtest.h>
 
 #include <cmath>
