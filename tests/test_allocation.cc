@@ -257,18 +257,18 @@ TEST(Allocation, Rk4GeodesicIntegrationDoesNotAllocateAfterWarmUp) {
   }
 }
 
-TEST(Allocation, NewtonIterationsDoNotAllocate) {
-  // A solve sets up its workspace and writes a message once; if the Newton iterations (each a
-  // variational shot, an LU solve and a line search) allocate nothing, the allocation count of
-  // a whole solve does not depend on how many iterations it runs.
-  const PaperCase c;
-  const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+/// The allocations of whole shooting solves capped at 1, 2 and 3 Newton iterations (tol 1e-300 is
+/// never met). A solve sets up its workspace and writes a message once; if the iterations
+/// allocate nothing, the three counts are equal. Records the count as `property`.
+void expect_iterations_do_not_allocate(const BvpProblem& problem, int segments, int steps,
+                                       const char* property) {
   std::vector<long> counts;
   for (int iterations = 1; iterations <= 3; ++iterations) {
     ShootingOptions o;
-    o.tol = 1e-300;  // never met: every solve stops at the cap
+    o.tol = 1e-300;
     o.max_iterations = iterations;
-    Shooting shooting(o, std::make_unique<Rk4>(400));
+    o.segments = segments;
+    Shooting shooting(o, std::make_unique<Rk4>(steps));
     BvpResult r;
     long count = 0;
     {
@@ -280,9 +280,16 @@ TEST(Allocation, NewtonIterationsDoNotAllocate) {
     ASSERT_EQ(r.iterations, iterations);
     counts.push_back(count);
   }
-  ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
+  ::testing::Test::RecordProperty(property, std::to_string(counts[0]));
   EXPECT_EQ(counts[1], counts[0]);
   EXPECT_EQ(counts[2], counts[0]);
+}
+
+TEST(Allocation, NewtonIterationsDoNotAllocate) {
+  // Each iteration: a variational shot, an LU solve and a line search.
+  const PaperCase c;
+  const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+  expect_iterations_do_not_allocate(problem, 1, 400, "allocations_per_solve");
 }
 
 TEST(Allocation, CollocationEvaluationsDoNotAllocateAfterWarmUp) {
@@ -322,31 +329,13 @@ TEST(Allocation, MultipleShootingNewtonIterationsDoNotAllocate) {
   // workspace are sized once per solve.
   const PaperCase c;
   const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
-  std::vector<long> counts;
-  for (int iterations = 1; iterations <= 3; ++iterations) {
-    ShootingOptions o;
-    o.tol = 1e-300;  // never met: every solve stops at the cap
-    o.max_iterations = iterations;
-    o.segments = 4;
-    Shooting shooting(o, std::make_unique<Rk4>(100));
-    BvpResult r;
-    long count = 0;
-    {
-      Counting counting;
-      r = shooting.solve(problem);
-      count = counting.stop();
-    }
-    ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
-    ASSERT_EQ(r.iterations, iterations);
-    counts.push_back(count);
-  }
-  ::testing::Test::RecordProperty("allocations_per_solve", std::to_string(counts[0]));
-  EXPECT_EQ(counts[1], counts[0]);
-  EXPECT_EQ(counts[2], counts[0]);
+  expect_iterations_do_not_allocate(problem, 4, 100, "allocations_per_solve");
 }
 
 // ---------------------------------------------------------------------------------------------
-// Multibody robots: no joint cap, and still no allocation in the hot loops (7 and 50 joints)
+// Multibody robots: no joint cap, and still no allocation in the hot loops. The metrics' own
+// evaluations on the Panda and the 50-link chain are checked by the conformance suite
+// (tests/test_conformance.cc); here the integration and the Newton iterations over them.
 
 /// A robot of the registry and a metric of it, from JSON objects.
 struct Multibody {
@@ -361,51 +350,6 @@ struct Multibody {
     metric = metric_registry().find(mp.string("type"), "metric.type").make(mp, *robot);
   }
 };
-
-/// Every metric kind on the Panda (7 joints) and on the 50-link chain.
-std::vector<std::pair<const char*, const char*>> multibody_cases() {
-  return {{R"({"model": "panda"})", R"({"type": "kinetic_energy"})"},
-          {R"({"model": "panda"})", R"({"type": "arc_length", "regularization": 1e-3})"},
-          {R"({"model": "panda"})", R"({"type": "pose", "regularization": 1e-3})"},
-          {R"({"model": "chain", "n": 50})", R"({"type": "kinetic_energy"})"},
-          {R"({"model": "chain", "n": 50})", R"({"type": "arc_length", "regularization": 1e-3})"},
-          {R"({"model": "chain", "n": 50})", R"({"type": "pose", "regularization": 1e-3})"}};
-}
-
-TEST(Allocation, MultibodyMetricHotPathsDoNotAllocateAfterWarmUp) {
-  for (const auto& [robot_json, metric_json] : multibody_cases()) {
-    SCOPED_TRACE(std::string(robot_json) + " " + metric_json);
-    const Multibody mb(robot_json, metric_json);
-    const Metric& metric = *mb.metric;
-    const int n = metric.dimension();
-    const auto data = metric.make_data();
-    const Eigen::VectorXd q = 0.3 * Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
-    const Eigen::VectorXd v = 0.2 * Eigen::VectorXd::LinSpaced(n, 1.0, -0.5);
-    Eigen::VectorXd a(n);
-    Eigen::MatrixXd G(n, n), dq(n, 2 * n), dv(n, 2 * n), da(n, 2 * n);
-    dq << Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Zero(n, n);
-    dv << Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Identity(n, n);
-    // Warm-up: Pinocchio and Eigen size what they size on first use.
-    bool ok = metric.acceleration(q, v, a, *data) &&
-              metric.acceleration_tangent(q, v, dq, dv, a, da, *data);
-    metric.tensor(q, G, *data);
-    double sink = metric.speed(q, v, *data);
-    long count = 0;
-    {
-      Counting counting;
-      for (int i = 0; i < 3; ++i) {
-        ok = metric.acceleration(q, v, a, *data) && ok;
-        ok = metric.acceleration_tangent(q, v, dq, dv, a, da, *data) && ok;
-        metric.tensor(q, G, *data);
-        sink += metric.speed(q, v, *data);
-      }
-      count = counting.stop();
-    }
-    EXPECT_TRUE(ok);
-    EXPECT_GT(sink, 0.0);
-    EXPECT_EQ(count, 0);
-  }
-}
 
 TEST(Allocation, MultibodyIntegrationAndNewtonDoNotAllocate) {
   // RK4 over the variational system of the Panda's kinetic-energy geodesic, after warm-up; and
@@ -432,25 +376,7 @@ TEST(Allocation, MultibodyIntegrationAndNewtonDoNotAllocate) {
   EXPECT_EQ(count, 0);
 
   const BvpProblem problem{mb.metric.get(), q0, q1, {}};
-  std::vector<long> counts;
-  for (int iterations = 1; iterations <= 3; ++iterations) {
-    ShootingOptions o;
-    o.tol = 1e-300;  // never met: every solve stops at the cap
-    o.max_iterations = iterations;
-    Shooting shooting(o, std::make_unique<Rk4>(50));
-    BvpResult result;
-    long solve_count = 0;
-    {
-      Counting counting;
-      result = shooting.solve(problem);
-      solve_count = counting.stop();
-    }
-    ASSERT_EQ(result.status, SolveStatus::kMaxIterations) << result.message;
-    counts.push_back(solve_count);
-  }
-  ::testing::Test::RecordProperty("panda_allocations_per_solve", std::to_string(counts[0]));
-  EXPECT_EQ(counts[1], counts[0]);
-  EXPECT_EQ(counts[2], counts[0]);
+  expect_iterations_do_not_allocate(problem, 1, 50, "panda_allocations_per_solve");
 }
 
 }  // namespace
