@@ -339,8 +339,10 @@ class CountingMetric final : public geo::Metric {
   int dimension() const override { return inner_.dimension(); }
   std::unique_ptr<geo::MetricData> make_data() const override { return inner_.make_data(); }
   bool has_tensor_derivatives() const override { return inner_.has_tensor_derivatives(); }
+  bool has_forced_acceleration() const override { return inner_.has_forced_acceleration(); }
 
-  mutable long sprays = 0, tensors = 0, tangents_n = 0, tangents_2n = 0, tangents_other = 0;
+  mutable long sprays = 0, tensors = 0, tangents_n = 0, tangents_2n = 0, tangents_other = 0,
+               forced = 0, forced_tangents = 0, solves = 0, energy_gradients = 0;
 
  protected:
   void compute_tensor(geo::VecIn q, geo::MatOut G, geo::MetricData& data) const override {
@@ -362,6 +364,28 @@ class CountingMetric final : public geo::Metric {
   void compute_tensor_derivatives(geo::VecIn q, geo::MatOut G, std::vector<Eigen::MatrixXd>& dG,
                                   geo::MetricData& data) const override {
     inner_.tensor_derivatives(q, G, dG, data);
+  }
+  bool compute_forced_acceleration(geo::VecIn q, geo::VecIn v, geo::VecIn tau, geo::VecOut a,
+                                   geo::MetricData& data) const override {
+    ++forced;
+    return inner_.forced_acceleration(q, v, tau, a, data);
+  }
+  bool compute_forced_acceleration_tangent(geo::VecIn q, geo::VecIn v, geo::VecIn tau,
+                                           geo::MatIn dq, geo::MatIn dv, geo::MatIn dtau,
+                                           geo::VecOut a, geo::MatOut da,
+                                           geo::MetricData& data) const override {
+    ++forced_tangents;
+    return inner_.forced_acceleration_tangent(q, v, tau, dq, dv, dtau, a, da, data);
+  }
+  bool compute_solve(geo::VecIn q, geo::VecIn b, geo::VecOut x,
+                     geo::MetricData& data) const override {
+    ++solves;
+    return inner_.solve(q, b, x, data);
+  }
+  void compute_energy_gradient(geo::VecIn q, geo::VecIn v, geo::VecOut g,
+                               geo::MetricData& data) const override {
+    ++energy_gradients;
+    inner_.energy_gradient(q, v, g, data);
   }
 
  private:
@@ -461,6 +485,13 @@ void measure(BvpCase& c) {
   c.counters["tensor_calls"] = static_cast<double>(counting.tensors);
   if (counting.tangents_other != 0)
     c.counters["tangent_other_calls"] = static_cast<double>(counting.tangents_other);
+  if (counting.forced + counting.forced_tangents + counting.solves + counting.energy_gradients >
+      0) {
+    c.counters["forced_calls"] = static_cast<double>(counting.forced);
+    c.counters["forced_tangent_calls"] = static_cast<double>(counting.forced_tangents);
+    c.counters["solve_calls"] = static_cast<double>(counting.solves);
+    c.counters["energy_gradient_calls"] = static_cast<double>(counting.energy_gradients);
+  }
 }
 
 void BM_MbBvp(benchmark::State& state, BvpCase* c) {
@@ -471,6 +502,7 @@ void BM_MbBvp(benchmark::State& state, BvpCase* c) {
       c->problem.q_start = c->ex->q_start;
       c->problem.q_goal = c->ex->q_goal;
       std::tie(c->problem.lower, c->problem.upper) = c->ex->robot->joint_limits();
+      if (c->ex->runs.at(0).no_slip) c->problem.no_slip = c->ex->robot->drive_base();
     } catch (const std::exception& e) {
       c->build_error = c->name + ": " + e.what();
     }
@@ -566,6 +598,35 @@ void add_panda_case(const std::string& discretisation, const json& run) {
   bvp_cases().push_back(std::move(c));
 }
 
+/// The whole-body case of experiments/configs/mobile_3r_whole_body.json: the paper's mobile
+/// manipulator, kinetic energy, under the no-slip constraint (or sliding); the tight reference is
+/// RK4-1600 shooting under the same constraint.
+Scene paper_mobile_manipulator() {
+  return Scene{"paper_mobile_manipulator",
+               {{"model", "paper_mobile_manipulator"}},
+               {0.0, 0.5, 0.0, 0.1, 0.5, 0.8},
+               {-0.8469637100925531, 1.2380034223645175, 0.6, 0.4, 0.6, 1.0}};
+}
+
+void add_mobile_case(const std::string& constraint, const std::string& discretisation,
+                     const std::string& strategy, json run) {
+  auto c = std::make_unique<BvpCase>();
+  c->name = "mb_bvp/paper_mobile_manipulator/kinetic_energy/" + constraint + "-" + discretisation +
+            "/" + strategy;
+  run["constraint"] = constraint;
+  const json metric = metric_config("kinetic_energy");
+  c->config = [metric, run] {
+    return experiment_config(paper_mobile_manipulator(), metric, run, 201);
+  };
+  c->accuracy = Accuracy::kTightReference;
+  c->reference_config = [metric, constraint] {
+    json reference = rk4_run(1600, 1e-13);
+    reference["constraint"] = constraint;
+    return experiment_config(paper_mobile_manipulator(), metric, reference, 201);
+  };
+  bvp_cases().push_back(std::move(c));
+}
+
 void add_paper_case(const std::string& model, const std::string& discretisation, const json& run) {
   auto c = std::make_unique<BvpCase>();
   c->name = "mb_bvp/" + model + "/arc_length/" + discretisation + "/shooting";
@@ -638,6 +699,18 @@ bool register_multibody_benchmarks() {
     }
     add_paper_case(model, "cvode-adams-1e-10", cvode_run("adams", 1e-10, 1e-12, 1e-10));
   }
+  // The whole body under the no-slip constraint (issue targets: shooting <= 5 ms, collocation
+  // with 100 nodes <= 50 ms), and the sliding base for comparison.
+  for (const int steps : {20, 30, 50, 100})
+    add_mobile_case("no_slip", "rk4-" + std::to_string(steps), "shooting", rk4_run(steps, 1e-10));
+  add_mobile_case("no_slip", "cvode-adams-1e-8", "shooting",
+                  cvode_run("adams", 1e-8, 1e-10, 1e-10));
+  for (const int nodes : {50, 100}) {
+    add_mobile_case("no_slip", "hs-" + std::to_string(nodes), "collocation",
+                    json{{"label", "case"},
+                         {"bvp", {{"type", "collocation"}, {"nodes", nodes}, {"tol", 1e-10}}}});
+  }
+  add_mobile_case("none", "rk4-50", "shooting", rk4_run(50, 1e-10));
   for (const auto& c : bvp_cases()) {
     benchmark::RegisterBenchmark(c->name.c_str(), BM_MbBvp, c.get())->Unit(benchmark::kMicrosecond);
   }

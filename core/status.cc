@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 10> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 11> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -18,6 +18,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 10> kNames{{
     {SolveStatus::kInvalidInput, "invalid_input"},
     {SolveStatus::kInaccurate, "inaccurate"},
     {SolveStatus::kLimitsViolated, "joint_limits_violated"},
+    {SolveStatus::kMissesGoal, "misses_goal"},
 }};
 
 }  // namespace

@@ -18,6 +18,8 @@ enum class SolveStatus {
   kInaccurate,         ///< "inaccurate": converged, but an invariant check shows the integrator
                        ///< did not resolve the solution
   kLimitsViolated,     ///< "joint_limits_violated": a plan that leaves the robot's joint limits
+  kMissesGoal,         ///< "misses_goal": a plan whose execution by the real robot does not end
+                       ///< at q_goal (the paper's platform plan, driven by a real drive)
 };
 
 std::string_view ToString(SolveStatus status);

@@ -12,9 +12,12 @@
 
 #include "core/version.h"
 #include "experiments/baselines.h"
+#include "experiments/drive_measures.h"
 #include "experiments/machine.h"
 #include "experiments/measures.h"
+#include "experiments/paper_split.h"
 #include "metrics/christoffel.h"
+#include "metrics/penalty.h"
 
 namespace geo {
 
@@ -261,6 +264,36 @@ std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
   return runs;
 }
 
+/// The paper's way (experiments/paper_split.h): only on paper_mobile_manipulator, whose
+/// parameters it reads from the filled robot config; `wheel_metric` and `steps` from the
+/// baseline object. The endpoints must have eq 14's wheel angles.
+std::unique_ptr<BvpSolver> make_paper_split(const Experiment& ex, Params& baseline) {
+  const json& robot = ex.config.at("robot");
+  if (robot.value("model", "") != "paper_mobile_manipulator") {
+    throw ConfigError(baseline.field("kind"),
+                      "paper_split plans the paper's robot: robot.model must be "
+                      "paper_mobile_manipulator");
+  }
+  PaperSplitSetup setup;
+  setup.d = robot.value("d", setup.d);
+  setup.h = robot.value("h", setup.h);
+  setup.l2 = robot.value("l2", setup.l2);
+  setup.l3 = robot.value("l3", setup.l3);
+  setup.r = robot.value("r", setup.r);
+  setup.b = robot.value("b", setup.b);
+  setup.wheel_metric =
+      baseline.choice("wheel_metric", {"paper_wheel", "wheel_arc_length"}, "paper_wheel");
+  setup.steps = baseline.integer("steps", setup.steps, 1, 1000000);
+  auto solver = std::make_unique<PaperSplit>(setup);
+  Eigen::Vector2d theta;
+  std::string error;
+  for (const auto& [q, field] : {std::pair{&ex.q_start, "start"}, std::pair{&ex.q_goal, "goal"}}) {
+    if (!solver->wheel_angles((*q)[0], (*q)[1], (*q)[2], &theta, &error))
+      throw ConfigError(baseline.field("kind"), std::string(field) + ": " + error);
+  }
+  return solver;
+}
+
 /// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
 RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled) {
   Params run(node, path, &filled);
@@ -274,17 +307,53 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
     require_regular(*spec.metric, metric, ex.q_goal);
   }
   const bool has_integrator = run.has("integrator");
-  if (run.has("baseline")) {
+  const bool is_baseline = run.has("baseline");
+  // The constraint: no_slip by default on a drive base, for BVP strategies; baselines
+  // interpolate, so they plan under none (their slip is measured).
+  const DriveBase* drive = ex.robot->drive_base();
+  const std::string constraint =
+      run.choice("constraint", {"no_slip", "none"}, drive && !is_baseline ? "no_slip" : "none");
+  spec.no_slip = constraint == "no_slip";
+  if (spec.no_slip) {
+    const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
+    if (drive == nullptr) {
+      throw ConfigError(run.field("constraint"),
+                        "no_slip needs a robot with a differential-drive base (a mobile model); " +
+                            std::string(ex.robot->name()) + " has none");
+    }
+    if (is_baseline) {
+      throw ConfigError(run.field("constraint"),
+                        "a baseline interpolates and plans under no constraint: give \"none\"");
+    }
+    if (dynamic_cast<const PenaltyMetric*>(&metric) != nullptr) {
+      throw ConfigError(run.field("constraint"),
+                        "the penalty metric equals its base metric on the allowed velocities: "
+                        "plan no_slip with the base metric, or the penalty metric with \"none\"");
+    }
+    if (!metric.has_forced_acceleration()) {
+      throw ConfigError(run.field("constraint"), "metric " + std::string(metric.name()) +
+                                                     " has no forced acceleration, which the "
+                                                     "no-slip flow needs");
+    }
+  }
+  if (is_baseline) {
     if (run.has("bvp")) throw ConfigError(path, "give either bvp or baseline, not both");
     if (has_integrator)
       throw ConfigError(run.field("integrator"), "a baseline does not use an integrator");
     Params baseline = run.object("baseline");
     spec.baseline = baseline.string("kind");
+    if (spec.baseline == "paper_split") {
+      spec.solver = make_paper_split(ex, baseline);
+      baseline.finish();
+      run.finish();
+      return spec;
+    }
     const std::optional<BaselineKind> kind = BaselineKindFromString(spec.baseline);
     if (!kind) {
       throw ConfigError(baseline.field("kind"), "unknown baseline \"" + spec.baseline +
                                                     "\"; expected \"joint_linear\", \"quintic\", "
-                                                    "\"cartesian_line\" or \"pose_line\"");
+                                                    "\"cartesian_line\", \"pose_line\" or "
+                                                    "\"paper_split\"");
     }
     baseline.finish();
     const RobotModel& robot = *ex.robot;
@@ -340,6 +409,10 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
 /// task lines, the cartesian line through IK; for the pose metric of a 6-joint arm, the pose
 /// line; when it exists and ends at q_goal.
 void find_reference(Experiment& ex) {
+  if (!ex.via.empty()) {
+    ex.reference_note = "none: the plan passes via points (its legs are separate geodesics)";
+    return;
+  }
   const bool straight = ex.metric->straight_line_geodesics();
   const bool pose = ex.metric->pose_line_geodesics();
   if (!straight && !pose) {
@@ -392,6 +465,121 @@ bool same_result(const BvpResult& a, const BvpResult& b) {
          identical(ta.qdd, tb.qdd) && identical(ta.qddd, tb.qddd);
 }
 
+/// The plan through the experiment's via points (docs/theory.md §10): each leg its own BVP
+/// between consecutive points, solved once to measure its length L_k (sampled, Simpson), the
+/// legs then timed in proportion to their lengths, τ_k = Σ_{j<k} L_j / Σ L_j — the least total
+/// energy of any timing of the same legs, (Σ L_k)², at a speed continuous across the joins —
+/// and solved again (the same deterministic solve) for the samples of the whole plan that fall
+/// in each. The result's counters are the first pass's; its status is the first failing leg's.
+BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& metric,
+                        const BvpProblem& whole, std::vector<LegOutcome>* legs) {
+  std::vector<Eigen::VectorXd> points{ex.q_start};
+  points.insert(points.end(), ex.via.begin(), ex.via.end());
+  points.push_back(ex.q_goal);
+  const size_t L = points.size() - 1;
+  legs->assign(L, LegOutcome{});
+  BvpResult out;
+  out.status = SolveStatus::kConverged;
+  out.message = "";
+  std::vector<double> lengths(L);
+  std::vector<double> coarse = sample_times(101);
+  for (size_t k = 0; k < L; ++k) {
+    BvpProblem p = whole;
+    p.q_start = points[k];
+    p.q_goal = points[k + 1];
+    p.t_samples = coarse;
+    BvpResult r = solver.solve(p);
+    LegOutcome& leg = (*legs)[k];
+    leg.status = r.status;
+    leg.message = r.message;
+    leg.iterations = r.iterations;
+    leg.boundary_error = r.boundary_error;
+    out.iterations += r.iterations;
+    out.rhs_evaluations += r.rhs_evaluations;
+    out.solve_time_s += r.solve_time_s;
+    out.boundary_error = std::max(out.boundary_error, r.boundary_error);
+    for (const auto& [key, value] : r.statistics) out.statistics[key] += value;
+    if (r.status != SolveStatus::kConverged || r.trajectory.empty()) {
+      out.status = r.status;
+      out.message = "leg " + std::to_string(k) + ": " + r.message;
+      out.trajectory = Trajectory{};
+      return out;
+    }
+    Eigen::VectorXd speed(r.trajectory.q.rows());
+    const auto data = metric.make_data();
+    for (Eigen::Index i = 0; i < speed.size(); ++i) {
+      speed[i] = std::sqrt(std::max(0.0, metric.speed(r.trajectory.q.row(i).transpose(),
+                                                      r.trajectory.qd.row(i).transpose(), *data)));
+    }
+    lengths[k] = leg.length = integrate_samples(speed, 0.0, 1.0);
+  }
+  double total = 0.0;
+  for (double l : lengths) total += l;
+  std::vector<double> tau(L + 1, 0.0);
+  for (size_t k = 0; k < L; ++k)
+    tau[k + 1] = total > 0.0 ? tau[k] + lengths[k] / total : static_cast<double>(k + 1) / L;
+  tau[L] = 1.0;
+  // The whole plan at the run's samples, leg by leg.
+  const std::vector<double>& t = whole.t_samples;
+  const auto m = static_cast<Eigen::Index>(t.size());
+  const int n = metric.dimension();
+  Trajectory& traj = out.trajectory;
+  traj.t = t;
+  for (Eigen::MatrixXd* M : {&traj.q, &traj.qd, &traj.qdd, &traj.qddd}) M->resize(m, n);
+  Eigen::VectorXd previous_end_velocity;
+  size_t i = 0;
+  for (size_t k = 0; k < L; ++k) {
+    const double span = tau[k + 1] - tau[k];
+    const bool last = k + 1 == L;
+    std::vector<double> local{0.0};
+    std::vector<Eigen::Index> rows;
+    for (; i < t.size() && (t[i] < tau[k + 1] || last); ++i) {
+      const double s = std::clamp((t[i] - tau[k]) / span, 0.0, 1.0);
+      if (s > local.back() || (rows.empty() && s == 0.0)) {
+        if (!(rows.empty() && s == 0.0)) local.push_back(s);
+      }
+      rows.push_back(static_cast<Eigen::Index>(i));
+    }
+    if (local.back() != 1.0) local.push_back(1.0);
+    BvpProblem p = whole;
+    p.q_start = points[k];
+    p.q_goal = points[k + 1];
+    p.t_samples = local;
+    p.on_iteration = nullptr;
+    const BvpResult r = solver.solve(p);
+    LegOutcome& leg = (*legs)[k];
+    leg.t_start = tau[k];
+    leg.t_end = tau[k + 1];
+    if (r.status != SolveStatus::kConverged || r.trajectory.empty()) {
+      out.status = r.status;
+      out.message = "leg " + std::to_string(k) + " (sampling pass): " + r.message;
+      out.trajectory = Trajectory{};
+      return out;
+    }
+    const Trajectory& lt = r.trajectory;
+    // Row j of the leg's samples is local[j]; each whole-plan sample maps to its local time.
+    for (const Eigen::Index row : rows) {
+      const double s = std::clamp((t[static_cast<size_t>(row)] - tau[k]) / span, 0.0, 1.0);
+      const auto it = std::lower_bound(local.begin(), local.end(), s);
+      const auto j = static_cast<Eigen::Index>(it - local.begin());
+      traj.q.row(row) = lt.q.row(j);
+      traj.qd.row(row) = lt.qd.row(j) / span;
+      traj.qdd.row(row) = lt.qdd.row(j) / (span * span);
+      traj.qddd.row(row) = lt.qddd.row(j) / (span * span * span);
+    }
+    const Eigen::VectorXd start_velocity = lt.qd.row(0).transpose() / span;
+    if (k == 0) out.initial_velocity = start_velocity;
+    if (k > 0)
+      (*legs)[k - 1].velocity_jump = (start_velocity - previous_end_velocity).cwiseAbs().maxCoeff();
+    previous_end_velocity = lt.qd.bottomRows(1).transpose() / span;
+  }
+  std::ostringstream msg;
+  msg << "converged through " << ex.via.size() << " via point" << (ex.via.size() == 1 ? "" : "s")
+      << " (" << L << " legs, C0, timed by length)";
+  out.message = msg.str();
+  return out;
+}
+
 }  // namespace
 
 std::vector<double> sample_times(int samples) {
@@ -436,6 +624,35 @@ Experiment load_experiment(const json& config, const std::string& base_dir) {
   require_regular(*ex.metric, goal, ex.q_goal);
   require_within_limits(*ex.robot, start, ex.q_start);
   require_within_limits(*ex.robot, goal, ex.q_goal);
+  if (top.has("via")) {
+    const std::string join = top.choice("join", {"C0", "C1"}, "C0");
+    if (join == "C1") {
+      throw ConfigError(
+          "join",
+          "C1 joins of geodesic legs are over-determined: a geodesic leg is fixed by its two end "
+          "points, so a continuous velocity at a via point adds n conditions with at most one "
+          "free unknown (the time of passage); no strategy can join geodesic legs C1 unless the "
+          "via point lies on the geodesic through its neighbours (docs/theory.md §10). Use C0");
+    }
+    std::vector<Params> points = top.objects("via", 100);
+    Eigen::VectorXd previous = ex.q_start;
+    for (size_t i = 0; i < points.size(); ++i) {
+      Params& point = points[i];
+      const bool ik = !point.has("joints");
+      Eigen::VectorXd q = endpoint(point, *ex.robot, previous);
+      if (ik) q = ex.robot->nearest_equivalent(q, previous);
+      require_regular(*ex.metric, point, q);
+      require_within_limits(*ex.robot, point, q);
+      if ((q - previous).cwiseAbs().maxCoeff() < 1e-9) {
+        throw ConfigError(point.path(), i == 0 ? "repeats the start point"
+                                               : "repeats via[" + std::to_string(i - 1) + "]");
+      }
+      ex.via.push_back(q);
+      previous = q;
+    }
+    if ((ex.q_goal - previous).cwiseAbs().maxCoeff() < 1e-9)
+      throw ConfigError(points.back().path(), "repeats the goal");
+  }
   if (top.has("measure_metrics")) {
     const json& list = top.raw("measure_metrics");
     if (!list.is_array())
@@ -455,6 +672,23 @@ Experiment load_experiment(const json& config, const std::string& base_dir) {
     }
   }
   ex.samples = top.integer("samples", ex.samples, 2, 1000001);
+  if (top.has("timing")) {
+    Params timing = top.object("timing");
+    ex.timing = read_timing(timing, *ex.robot);
+    // Recorded as used: the limits resolved (null for none), the model's defaults included.
+    json& filled = ex.config["timing"] = json::object();
+    if (ex.timing.duration > 0.0) {
+      filled["duration"] = ex.timing.duration;
+    } else {
+      for (const auto& [key, limits] :
+           {std::pair{"max_velocity", &ex.timing.max_velocity},
+            std::pair{"max_acceleration", &ex.timing.max_acceleration}}) {
+        json& list = filled[key] = json::array();
+        for (Eigen::Index j = 0; j < limits->size(); ++j)
+          list.push_back(finite_or_null((*limits)[j]));
+      }
+    }
+  }
 
   const json& runs = top.raw("runs");
   if (!runs.is_array())
@@ -513,6 +747,8 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   problem.q_goal = ex.q_goal;
   std::tie(problem.lower, problem.upper) = ex.robot->joint_limits();
   problem.t_samples = sample_times(ex.samples);
+  if (spec.no_slip) problem.no_slip = ex.robot->drive_base();
+  out.constraint = ex.robot->drive_base() ? (spec.no_slip ? "no_slip" : "none") : "";
   // The same inputs `repeat` times: the first result is kept, the others must equal it.
   for (int r = 0; r < spec.repeat; ++r) {
     if (progress.iteration && r == 0) {
@@ -522,7 +758,8 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     } else {
       problem.on_iteration = nullptr;
     }
-    BvpResult result = spec.solver->solve(problem);
+    BvpResult result = ex.via.empty() ? spec.solver->solve(problem)
+                                      : solve_through(ex, *spec.solver, metric, problem, &out.legs);
     out.runtime_samples_s.push_back(result.solve_time_s);
     if (spec.repeat > 1 && progress.repeat)
       progress.repeat(index, r + 1, spec.repeat, result.solve_time_s);
@@ -562,6 +799,14 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
     }
     out.has_measures = true;
     out.report = ex.robot->trajectory_report(traj.q, traj.qd);
+    if (const DriveBase* drive = ex.robot->drive_base()) {
+      const DriveMeasures dm = compute_drive_measures(*drive, metric, traj.t, traj.q, traj.qd);
+      for (const auto& [key, value] : dm.scalars()) out.report[key] = value;
+      out.wheels.resize(traj.q.rows(), 2);
+      out.wheels.col(0) = dm.wheel_right;
+      out.wheels.col(1) = dm.wheel_left;
+    }
+    if (ex.timing.enabled) out.timed = time_scale(ex.timing, *ex.robot, traj);
     const Trajectory& ref = ex.reference;
     if (!ref.empty() && ref.t == traj.t && ref.q.cols() == traj.q.cols()) {
       out.reference_error = (traj.q - ref.q).cwiseAbs().maxCoeff();
@@ -595,6 +840,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
       run["sweep"] = o.sweep;
     }
     run["metric"] = o.metric;
+    if (!o.constraint.empty()) run["constraint"] = o.constraint;
     run["status"] = std::string(ToString(o.bvp.status));
     run["message"] = o.bvp.message;
     run["runtime_s"] = o.bvp.solve_time_s;
@@ -603,6 +849,19 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
     run["rhs_evaluations"] = o.bvp.rhs_evaluations;
     run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
     run["statistics"] = o.bvp.statistics;
+    if (!o.legs.empty()) {
+      json& legs = run["legs"] = json::array();
+      for (const LegOutcome& leg : o.legs) {
+        legs.push_back({{"status", std::string(ToString(leg.status))},
+                        {"message", leg.message},
+                        {"iterations", leg.iterations},
+                        {"boundary_error", finite_or_null(leg.boundary_error)},
+                        {"length", finite_or_null(leg.length)},
+                        {"t_start", leg.t_start},
+                        {"t_end", leg.t_end},
+                        {"velocity_jump", finite_or_null(leg.velocity_jump)}});
+      }
+    }
     if (o.has_measures) {
       const Measures& m = o.measures;
       run["measures"] = {{"boundary_error", finite_or_null(m.boundary_error)},
@@ -627,6 +886,17 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
                            {"qdd", matrix_rows(t.qdd)},
                            {"qddd", matrix_rows(t.qddd)},
                            {"task", matrix_rows(o.task)}};
+      if (o.wheels.size() > 0) run["trajectory"]["wheels"] = matrix_rows(o.wheels);
+      if (o.timed) {
+        run["timing"] = {{"duration_s", o.timed->duration},
+                         {"limiting", o.timed->limiting},
+                         {"max_velocity_ratio", o.timed->max_velocity_ratio},
+                         {"max_acceleration_ratio", o.timed->max_acceleration_ratio}};
+        run["trajectory"]["timed"] = {{"time_s", vector_json(o.timed->time)},
+                                      {"qd", matrix_rows(o.timed->qd)},
+                                      {"qdd", matrix_rows(o.timed->qdd)},
+                                      {"qddd", matrix_rows(o.timed->qddd)}};
+      }
     } else {
       run["measures"] = nullptr;
       run["trajectory"] = nullptr;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/measures.h"
+#include "experiments/timing.h"
 #include "metrics/metric.h"
 #include "robots/robot_model.h"
 #include "solvers/bvp_solver.h"
@@ -23,6 +24,9 @@ struct RunSpec {
   /// The run's own metric (`runs[i].metric`), or null for the experiment's.
   std::unique_ptr<Metric> metric;
   std::string baseline;  ///< the baseline's kind; empty for a BVP strategy
+  /// Plan under the no-slip constraint of the robot's drive base (`"constraint": "no_slip"`, the
+  /// default on a robot with one), or without (`"none"`: a base that may slide).
+  bool no_slip = false;
   int repeat = 1;        ///< times the solve is timed (runtime_s is their median)
   std::string sweep_of;  ///< the swept entry's label; empty when not swept
   nlohmann::json sweep;  ///< this run's swept values, by short name
@@ -40,6 +44,11 @@ struct Experiment {
   std::vector<std::unique_ptr<Metric>> measure_metrics;
   Eigen::VectorXd q_start, q_goal;
   int samples = 201;
+  /// `via`: the points (joint coordinates) every run passes, in order, between q_start and
+  /// q_goal; each leg is its own BVP (`"join": "C0"`), timed in proportion to its length.
+  std::vector<Eigen::VectorXd> via;
+  /// `timing`: every plan also executed in seconds (experiments/timing.h); disabled by default.
+  TimingSpec timing;
   std::vector<RunSpec> runs;
   /// The closed-form geodesic (cartesian_line) at the sample times, when the metric has
   /// straight-line geodesics, the robot has IK and the line ends at q_goal; otherwise empty.
@@ -61,6 +70,18 @@ std::vector<double> sample_times(int samples);
 /// config's folder), then robots/.
 Experiment load_experiment(const nlohmann::json& config, const std::string& base_dir = "");
 
+/// One leg of a run through via points: its own BVP between consecutive points.
+struct LegOutcome {
+  SolveStatus status = SolveStatus::kNotRun;
+  std::string message;
+  int iterations = 0;
+  double boundary_error = 0.0;
+  double length = 0.0;                ///< ∫ √(q̇ᵀGq̇) over the leg
+  double t_start = 0.0, t_end = 0.0;  ///< the leg's time span in the whole plan
+  /// max |q̇(t_end⁺) − q̇(t_end⁻)| at the via point ending this leg (0 for the last leg).
+  double velocity_jump = 0.0;
+};
+
 /// What one run produced, in the result file's terms.
 struct RunOutcome {
   std::string label;
@@ -69,7 +90,15 @@ struct RunOutcome {
   Measures measures;
   Eigen::MatrixXd task;                  ///< task point at each sample
   std::map<std::string, double> report;  ///< RobotModel::trajectory_report, added to measures
-  std::string metric;                    ///< the name of the metric the run planned with
+  /// On a robot with a drive base: the run's constraint, its drive measures (added to measures)
+  /// and its wheel angles (θr, θl) per sample, written with the trajectory.
+  std::string constraint;
+  Eigen::MatrixXd wheels;
+  /// The legs, when the experiment has via points.
+  std::vector<LegOutcome> legs;
+  /// The plan in seconds, when the experiment has `timing`.
+  std::optional<TimedPlan> timed;
+  std::string metric;  ///< the name of the metric the run planned with
   /// "<metric>.length", "<metric>.energy", "<metric>.speed_variation" under each of
   /// Experiment::measure_metrics, added to measures.
   std::map<std::string, double> under_metrics;

@@ -151,4 +151,24 @@ bool InertialMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, Ma
   return inertial::spray_tangent(*model_, kernel_data(data), q, v, dq, dv, a, da, singular_rcond());
 }
 
+bool InertialMetric::compute_forced_acceleration(VecIn q, VecIn v, VecIn tau, VecOut a,
+                                                 MetricData& data) const {
+  return inertial::forced(*model_, kernel_data(data), q, v, tau, a, singular_rcond());
+}
+
+bool InertialMetric::compute_forced_acceleration_tangent(VecIn q, VecIn v, VecIn tau, MatIn dq,
+                                                         MatIn dv, MatIn dtau, VecOut a, MatOut da,
+                                                         MetricData& data) const {
+  return inertial::forced_tangent(*model_, kernel_data(data), q, v, tau, dq, dv, dtau, a, da,
+                                  singular_rcond());
+}
+
+bool InertialMetric::compute_solve(VecIn q, VecIn b, VecOut x, MetricData& data) const {
+  return inertial::solve(*model_, kernel_data(data), q, b, x, singular_rcond());
+}
+
+void InertialMetric::compute_energy_gradient(VecIn q, VecIn v, VecOut g, MetricData& data) const {
+  inertial::energy_gradient(*model_, kernel_data(data), q, v, g);
+}
+
 }  // namespace geo

@@ -54,6 +54,8 @@ class InertialMetric final : public Metric {
   int dimension() const override { return n_; }
   std::unique_ptr<MetricData> make_data() const override;
   bool has_tensor_derivatives() const override { return true; }
+  /// ABA with a torque, its analytical derivatives, and RNEA derivatives for energy_gradient.
+  bool has_forced_acceleration() const override { return true; }
   /// Unregularised arc length of a 3-joint robot: its geodesics are the straight lines of the
   /// frame's origin.
   bool straight_line_geodesics() const override;
@@ -68,6 +70,13 @@ class InertialMetric final : public Metric {
   bool compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const override;
   bool compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a, MatOut da,
                                     MetricData& data) const override;
+  bool compute_forced_acceleration(VecIn q, VecIn v, VecIn tau, VecOut a,
+                                   MetricData& data) const override;
+  bool compute_forced_acceleration_tangent(VecIn q, VecIn v, VecIn tau, MatIn dq, MatIn dv,
+                                           MatIn dtau, VecOut a, MatOut da,
+                                           MetricData& data) const override;
+  bool compute_solve(VecIn q, VecIn b, VecOut x, MetricData& data) const override;
+  void compute_energy_gradient(VecIn q, VecIn v, VecOut g, MetricData& data) const override;
 
  private:
   Kind kind_;

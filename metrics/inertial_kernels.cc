@@ -10,6 +10,7 @@
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 namespace geo::inertial {
@@ -131,7 +132,11 @@ pinocchio::Model make_metric_model(const pinocchio::Model& robot, const MetricMo
 }
 
 KernelData::KernelData(const pinocchio::Model& model)
-    : data(model), tau(Eigen::VectorXd::Zero(model.nv)), unit(Eigen::VectorXd::Zero(model.nv)) {}
+    : data(model),
+      tau(Eigen::VectorXd::Zero(model.nv)),
+      unit(Eigen::VectorXd::Zero(model.nv)),
+      zero(Eigen::VectorXd::Zero(model.nv)),
+      column(model.nv) {}
 
 void tensor(const pinocchio::Model& model, KernelData& kd, VecIn q, MatOut G) {
   check_size(q.size(), model.nq, "q");
@@ -176,6 +181,58 @@ bool spray_tangent(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn
     da.col(c).noalias() += kd.data.ddq_dv * dv.col(c);
   }
   return true;
+}
+
+bool forced(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecIn tau, VecOut a,
+            double singular_rcond) {
+  check_state(model, q, v);
+  check_size(tau.size(), model.nv, "tau");
+  check_size(a.size(), model.nv, "a");
+  pinocchio::aba(model, kd.data, q, v, tau, pinocchio::Convention::WORLD);
+  a = kd.data.ddq;
+  return regular(model, kd, a, singular_rcond);
+}
+
+bool forced_tangent(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecIn tau,
+                    MatIn dq, MatIn dv, MatIn dtau, VecOut a, MatOut da, double singular_rcond) {
+  check_state(model, q, v);
+  check_size(tau.size(), model.nv, "tau");
+  check_size(a.size(), model.nv, "a");
+  check_size(dq.rows(), model.nv, "dq (rows)");
+  check_size(dv.rows(), model.nv, "dv (rows)");
+  check_size(dtau.rows(), model.nv, "dtau (rows)");
+  check_size(da.rows(), model.nv, "da (rows)");
+  check_size(dv.cols(), dq.cols(), "dv (cols)");
+  check_size(dtau.cols(), dq.cols(), "dtau (cols)");
+  check_size(da.cols(), dq.cols(), "da (cols)");
+  pinocchio::computeABADerivatives(model, kd.data, q, v, tau);
+  a = kd.data.ddq;
+  if (!regular(model, kd, a, singular_rcond)) return false;
+  // data.Minv holds G⁻¹ in its upper triangle.
+  const auto Minv = kd.data.Minv.selfadjointView<Eigen::Upper>();
+  for (Eigen::Index c = 0; c < dq.cols(); ++c) {
+    kd.column.noalias() = Minv * dtau.col(c);
+    da.col(c) = kd.column;
+    da.col(c).noalias() += kd.data.ddq_dq * dq.col(c);
+    da.col(c).noalias() += kd.data.ddq_dv * dv.col(c);
+  }
+  return true;
+}
+
+bool solve(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn b, VecOut x,
+           double singular_rcond) {
+  return forced(model, kd, q, kd.zero, b, x, singular_rcond);
+}
+
+void energy_gradient(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecOut g) {
+  check_state(model, q, v);
+  check_size(g.size(), model.nv, "g");
+  const ConstVecRef zero(kd.zero);
+  pinocchio::computeRNEADerivatives(model, kd.data, q, zero, v);
+  // dtau_dq is D = ∂(G(q) v)/∂q (the model's gravity is zero).
+  g.noalias() = 2.0 * kd.data.dtau_dq * v;
+  pinocchio::rnea(model, kd.data, q, v, zero);
+  g -= 2.0 * kd.data.tau;
 }
 
 void tensor_derivatives(const pinocchio::Model& model, KernelData& kd, VecIn q, MatOut G,

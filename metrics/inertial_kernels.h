@@ -80,6 +80,10 @@ struct KernelData {
   Eigen::VectorXd tau;
   /// Scratch unit vector e_k (tensor_derivatives()).
   Eigen::VectorXd unit;
+  /// Zero velocities (solve(), energy_gradient()).
+  Eigen::VectorXd zero;
+  /// G⁻¹ dτ of one direction (forced_tangent()).
+  Eigen::VectorXd column;
 };
 
 /// G(q), n × n, symmetric (crba of the metric model; its upper triangle mirrored).
@@ -99,6 +103,25 @@ bool spray(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecO
 /// call that returned true.
 bool spray_tangent(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, MatIn dq,
                    MatIn dv, VecOut a, MatOut da, double singular_rcond = kDefaultSingularRcond);
+
+/// The forced acceleration a = G⁻¹ τ + spray: ABA with the torque τ. False as spray().
+bool forced(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecIn tau, VecOut a,
+            double singular_rcond = kDefaultSingularRcond);
+
+/// a as forced() and da.col(c) = ∂a/∂q dq.col(c) + ∂a/∂v dv.col(c) + G⁻¹ dtau.col(c)
+/// (computeABADerivatives at τ, whose data.Minv is G⁻¹). False as spray().
+bool forced_tangent(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecIn tau,
+                    MatIn dq, MatIn dv, MatIn dtau, VecOut a, MatOut da,
+                    double singular_rcond = kDefaultSingularRcond);
+
+/// x = G(q)⁻¹ b: ABA at zero velocity with τ = b, O(n). False as spray().
+bool solve(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn b, VecOut x,
+           double singular_rcond = kDefaultSingularRcond);
+
+/// g = ∂/∂q (vᵀ G v) at fixed v = 2 (D v − c), c = RNEA(q, v, 0) the Coriolis and centrifugal
+/// torques and D = ∂/∂q RNEA(q, 0, v) = ∂(G(q) v)/∂q (Lagrange: c = Ġ v − ∂T/∂q). Does not
+/// allocate after the first call.
+void energy_gradient(const pinocchio::Model& model, KernelData& kd, VecIn q, VecIn v, VecOut g);
 
 /// G(q) and dG[k] = ∂G/∂q_k for k < n, exact: ∂_k G = C(q, e_k) + C(q, e_k)ᵀ with C Pinocchio's
 /// Coriolis matrix (n Coriolis passes, O(n² d)). Resizes dG to n matrices (allocates); meant for

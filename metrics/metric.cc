@@ -59,6 +59,52 @@ void Metric::compute_tensor_derivatives(VecIn, MatOut, std::vector<Eigen::Matrix
   throw std::logic_error("metric " + std::string(name()) + " has no tensor_derivatives()");
 }
 
+namespace {
+[[noreturn]] void no_forced(std::string_view metric) {
+  throw std::logic_error("metric " + std::string(metric) + " has no forced acceleration");
+}
+}  // namespace
+
+bool Metric::forced_acceleration(VecIn q, VecIn v, VecIn tau, VecOut a, MetricData& data) const {
+  if (!has_forced_acceleration()) no_forced(name());
+  check_sizes(q, v, a);
+  check(tau.size(), dimension(), name(), "tau");
+  return compute_forced_acceleration(q, v, tau, a, data);
+}
+
+bool Metric::forced_acceleration_tangent(VecIn q, VecIn v, VecIn tau, MatIn dq, MatIn dv,
+                                         MatIn dtau, VecOut a, MatOut da, MetricData& data) const {
+  if (!has_forced_acceleration()) no_forced(name());
+  check_sizes(q, v, a);
+  check(tau.size(), dimension(), name(), "tau");
+  check_directions(dq, dv, da);
+  check(dtau.rows(), dimension(), name(), "dtau (rows)");
+  check(dtau.cols(), dq.cols(), name(), "dtau (cols)");
+  return compute_forced_acceleration_tangent(q, v, tau, dq, dv, dtau, a, da, data);
+}
+
+bool Metric::solve(VecIn q, VecIn b, VecOut x, MetricData& data) const {
+  if (!has_forced_acceleration()) no_forced(name());
+  check_sizes(q, b, x);
+  return compute_solve(q, b, x, data);
+}
+
+void Metric::energy_gradient(VecIn q, VecIn v, VecOut g, MetricData& data) const {
+  if (!has_forced_acceleration()) no_forced(name());
+  check_sizes(q, v, g);
+  compute_energy_gradient(q, v, g, data);
+}
+
+bool Metric::compute_forced_acceleration(VecIn, VecIn, VecIn, VecOut, MetricData&) const {
+  no_forced(name());
+}
+bool Metric::compute_forced_acceleration_tangent(VecIn, VecIn, VecIn, MatIn, MatIn, MatIn, VecOut,
+                                                 MatOut, MetricData&) const {
+  no_forced(name());
+}
+bool Metric::compute_solve(VecIn, VecIn, VecOut, MetricData&) const { no_forced(name()); }
+void Metric::compute_energy_gradient(VecIn, VecIn, VecOut, MetricData&) const { no_forced(name()); }
+
 void Metric::tensor(VecIn q, MatOut G) const {
   const auto data = make_data();
   tensor(q, G, *data);

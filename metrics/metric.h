@@ -81,6 +81,23 @@ class Metric {
   void tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
                           MetricData& data) const;
 
+  /// Whether the forced flow below is implemented (the multibody metrics). The no-slip flow
+  /// (solvers/no_slip_flow.h) and the penalty metric (metrics/penalty.h) are built on it.
+  virtual bool has_forced_acceleration() const { return false; }
+  /// The forced geodesic acceleration a = G(q)⁻¹ τ − Γ(q)(v, v) (docs/theory.md eq T10): the
+  /// motion of the metric's model under the generalised force τ. False where G is singular.
+  /// Throws std::logic_error when !has_forced_acceleration().
+  bool forced_acceleration(VecIn q, VecIn v, VecIn tau, VecOut a, MetricData& data) const;
+  /// a as above and, for each column c, da.col(c) = ∂a/∂q dq.col(c) + ∂a/∂v dv.col(c) +
+  /// G⁻¹ dtau.col(c), exact. False where G is singular.
+  bool forced_acceleration_tangent(VecIn q, VecIn v, VecIn tau, MatIn dq, MatIn dv, MatIn dtau,
+                                   VecOut a, MatOut da, MetricData& data) const;
+  /// x = G(q)⁻¹ b. False where G is singular.
+  bool solve(VecIn q, VecIn b, VecOut x, MetricData& data) const;
+  /// g = ∂/∂q (vᵀ G(q) v) at fixed v, exact (the energy's gradient of collocation). Requires
+  /// has_forced_acceleration().
+  void energy_gradient(VecIn q, VecIn v, VecOut g, MetricData& data) const;
+
   /// The same, each with a workspace of its own (allocates).
   void tensor(VecIn q, MatOut G) const;
   bool acceleration(VecIn q, VecIn v, VecOut a) const;
@@ -112,6 +129,14 @@ class Metric {
   virtual bool compute_acceleration(VecIn q, VecIn v, VecOut a, MetricData& data) const = 0;
   virtual bool compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, MatIn dv, VecOut a,
                                             MatOut da, MetricData& data) const = 0;
+  /// Only called when has_forced_acceleration(); sizes are checked.
+  virtual bool compute_forced_acceleration(VecIn q, VecIn v, VecIn tau, VecOut a,
+                                           MetricData& data) const;
+  virtual bool compute_forced_acceleration_tangent(VecIn q, VecIn v, VecIn tau, MatIn dq, MatIn dv,
+                                                   MatIn dtau, VecOut a, MatOut da,
+                                                   MetricData& data) const;
+  virtual bool compute_solve(VecIn q, VecIn b, VecOut x, MetricData& data) const;
+  virtual void compute_energy_gradient(VecIn q, VecIn v, VecOut g, MetricData& data) const;
   /// Only called when has_tensor_derivatives(); dG is sized.
   virtual void compute_tensor_derivatives(VecIn q, MatOut G, std::vector<Eigen::MatrixXd>& dG,
                                           MetricData& data) const;

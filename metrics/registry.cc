@@ -3,6 +3,7 @@
 #include "metrics/kinetic_energy.h"
 #include "metrics/metric.h"
 #include "metrics/paper_wheel.h"
+#include "metrics/penalty.h"
 
 namespace geo {
 
@@ -34,6 +35,11 @@ const MetricRegistry& metric_registry() {
            "the exact pullback JᵀJ of eq (14), whose geodesics drive the platform along a straight "
            "line; singular at θr + θl = 0; robot differential_drive; param singular_rcond",
            &wheel_arc_length_from_params},
+          {"penalty",
+           "a metric of a mobile base plus the sideways velocity weighted by w: G + w aᵀa "
+           "(sliding made expensive, not impossible); params penalty (w > 0), metric (default "
+           "kinetic_energy)",
+           &PenaltyMetric::from_params},
       });
   return registry;
 }

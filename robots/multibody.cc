@@ -176,6 +176,17 @@ MultibodyRobot::MultibodyRobot(std::string name, const pinocchio::Model& model,
 
 MultibodyRobot::~MultibodyRobot() = default;
 
+void MultibodyRobot::set_drive_base(const DriveBase& drive) {
+  const int n = dof();
+  const auto valid = [n](int i) { return i >= 0 && i < n; };
+  if (!valid(drive.x) || !valid(drive.y) || !valid(drive.phi) || drive.x == drive.y ||
+      drive.x == drive.phi || drive.y == drive.phi)
+    throw std::invalid_argument("drive base: X, Y and Φ must be three distinct coordinates");
+  if (!(drive.wheel_radius > 0.0) || !(drive.track > 0.0))
+    throw std::invalid_argument("drive base: wheel radius and track must be positive");
+  drive_ = drive;
+}
+
 Eigen::VectorXd MultibodyRobot::armature() const { return model_->armature; }
 
 Eigen::VectorXd MultibodyRobot::frame_position(VecIn q, int frame) const {

@@ -2,11 +2,13 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <pinocchio/multibody/fwd.hpp>
 
+#include "robots/drive_base.h"
 #include "robots/robot_model.h"
 
 namespace geo {
@@ -63,6 +65,10 @@ class MultibodyRobot final : public RobotModel {
   /// a failure names the residual reached.
   IkResult inverse_kinematics(const IkTarget& target, VecIn seed) const override;
   const MultibodyRobot* multibody() const override { return this; }
+  const DriveBase* drive_base() const override { return drive_ ? &*drive_ : nullptr; }
+  /// Declares coordinates of the model a differential-drive base (the mobile models,
+  /// robots/mobile.h); indices must be distinct coordinates.
+  void set_drive_base(const DriveBase& drive);
 
  private:
   std::string name_;
@@ -70,6 +76,7 @@ class MultibodyRobot final : public RobotModel {
   std::vector<std::string> frames_;
   std::vector<std::size_t> frame_ids_;
   std::vector<JointInfo> joints_;
+  std::optional<DriveBase> drive_;
 };
 
 }  // namespace geo

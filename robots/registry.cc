@@ -1,4 +1,5 @@
 #include "robots/differential_drive.h"
+#include "robots/mobile.h"
 #include "robots/multibody.h"
 #include "robots/paper_mobile_3r.h"
 #include "robots/robot_model.h"
@@ -54,6 +55,17 @@ const RobotRegistry& robot_registry() {
            "the paper's differential-drive platform, eq (14), closed form: q = (θr, θl) to the "
            "platform point (X, Y); params r, b",
            &DifferentialDrive::from_params},
+          {"mobile",
+           "a whole-body mobile manipulator: a differential-drive platform, q = (X, Y, Φ, arm "
+           "joints…), carrying any multibody arm (robots/mobile.h); params base ({type: "
+           "differential_drive, mass, inertia, wheel_radius, track, heading_offset}), arm (a robot "
+           "object; none: a bare platform), mount ({xyz, rpy}), name",
+           &mobile_from_params},
+          {"paper_mobile_manipulator",
+           "the paper's platform (eq 8, 14) and 3R arm (eq 9, 17) as one multibody model, q = (X, "
+           "Y, Φ, θ1, θ2, θ3), with point masses (assumption e); params d, h, l2, l3, "
+           "platform_mass, platform_inertia, masses, r, b, lower, upper",
+           &paper_mobile_manipulator_from_params},
       });
   return registry;
 }

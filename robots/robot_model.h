@@ -16,6 +16,7 @@
 namespace geo {
 
 class MultibodyRobot;
+struct DriveBase;
 
 enum class JointType { kRevolute, kPrismatic };
 std::string_view ToString(JointType type);
@@ -111,6 +112,9 @@ class RobotModel {
 
   /// The Pinocchio model behind a multibody robot; null for the closed-form models.
   virtual const MultibodyRobot* multibody() const { return nullptr; }
+  /// The differential-drive base of a whole-body model (robots/drive_base.h), whose no-slip
+  /// constraint a run may plan under; null for a robot without one.
+  virtual const DriveBase* drive_base() const { return nullptr; }
 };
 
 /// The frame a config object names in its `frame` field (default 0, the tip), as an index into

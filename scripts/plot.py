@@ -133,7 +133,7 @@ def trajectory(run, path):
     try:
         t = as_array(tr["t"], 1)[:, 0]
         out = {"t": t}
-        for key in ("q", "qd", "qdd", "qddd", "task"):
+        for key in ("q", "qd", "qdd", "qddd", "task", "wheels"):
             if tr.get(key) is None:
                 continue
             a = as_array(tr[key])
@@ -563,6 +563,72 @@ def platform_path(doc, items, default, out_dir, stem, written):
     save(fig, out_dir, stem, written)
 
 
+def heading_offset(doc):
+    """The drive direction of the platform frame: π/2 for the paper's platform (eq 14), else
+    the mobile model's base.heading_offset (default 0)."""
+    robot = doc["config"]["robot"]
+    if robot.get("model") == "paper_mobile_manipulator":
+        return np.pi / 2
+    return float((robot.get("base") or {}).get("heading_offset", 0.0))
+
+
+def base_top_view(doc, items, default, out_dir, stem, written):
+    """Whole-body runs seen from above: the platform's (X, Y) path with heading marks (arrows
+    along the drive direction), the end effector's (x, y) path, and each run's slip."""
+    psi0 = heading_offset(doc)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 6), constrained_layout=True)
+    for k, (run, tr) in enumerate(items):
+        q = tr["q"]
+        style = line_style(k, run is default)
+        m = run.get("measures") or {}
+        slip = m.get("slip")
+        label = run_legend(run) + (f", slip {slip:.2g} m" if isinstance(slip, (int, float)) else "")
+        line, = ax.plot(q[:, 0], q[:, 1], label=label, **style)
+        idx = np.linspace(0, len(q) - 1, 11).astype(int)
+        psi = q[idx, 2] + psi0
+        ax.quiver(q[idx, 0], q[idx, 1], np.cos(psi), np.sin(psi), color=line.get_color(),
+                  angles="xy", scale_units="xy", scale=12, width=0.003, alpha=0.8)
+        if "task" in tr and tr["task"].shape[1] >= 2:
+            ax2.plot(tr["task"][:, 0], tr["task"][:, 1], label=run_legend(run), **style)
+    q0 = np.array(doc["q_start"], dtype=float)
+    q1 = np.array(doc["q_goal"], dtype=float)
+    for qe, marker, name in ((q0, "o", "start"), (q1, "s", "goal")):
+        ax.plot(qe[0], qe[1], "k" + marker, ms=6, zorder=5)
+        ax.annotate(f" {name}", (qe[0], qe[1]), fontsize=9)
+        ax.quiver([qe[0]], [qe[1]], [np.cos(qe[2] + psi0)], [np.sin(qe[2] + psi0)], color="k",
+                  angles="xy", scale_units="xy", scale=6, width=0.005, zorder=6)
+    for a in (ax, ax2):
+        a.autoscale()
+        a.set_aspect("equal", adjustable="box")
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=7)
+    ax.set_xlabel("X [m]")
+    ax.set_ylabel("Y [m]")
+    ax.set_title("platform path, arrows along the drive direction")
+    ax2.set_xlabel("x [m]")
+    ax2.set_ylabel("y [m]")
+    ax2.set_title("end-effector path, seen from above")
+    fig.suptitle(title(doc, "whole-body plans, top view"), fontsize=10)
+    save(fig, out_dir, stem, written)
+
+
+def wheel_angles(doc, items, default, out_dir, stem, written):
+    """The wheel angles θr, θl integrated from each whole-body plan."""
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    for k, (run, tr) in enumerate(items):
+        style = line_style(k, run is default)
+        w = tr["wheels"]
+        line, = ax.plot(tr["t"], w[:, 0], label=run_legend(run) + " θr", **style)
+        ax.plot(tr["t"], w[:, 1], color=line.get_color(), ls=":", lw=style.get("lw", 1.2),
+                label=run_legend(run) + " θl")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("wheel angle [rad]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncol=2)
+    fig.suptitle(title(doc, "wheel angles from the plans"), fontsize=10)
+    save(fig, out_dir, stem, written)
+
+
 # ---------------------------------------------------------------- sweep frontier
 
 
@@ -890,6 +956,10 @@ def plot_result(doc, path, out_dir, written):
             ee_path(doc, with_task, default_run, out_dir, f"{base}_ee_path", written,
                     "Figure 4, end-effector position trajectory" if paper
                     else "end-effector position trajectory")
+        with_wheels = [it for it in overlay if "wheels" in it[1]]
+        if with_wheels:
+            base_top_view(doc, with_wheels, default_run, out_dir, f"{base}_top_view", written)
+            wheel_angles(doc, with_wheels, default_run, out_dir, f"{base}_wheel_angles", written)
     else:
         note(f"{path}: no run has a trajectory; no trajectory figures")
     if any(run.get("sweep_of") is not None for run in doc["runs"]):

@@ -16,6 +16,9 @@
 #                         pose geodesic against its closed form (the pose line);
 #  - panda_ke:            Panda (URDF): the kinetic-energy geodesic by four solvers;
 #  - chain_scaling_n*:    the generated n-link chain, n = 3 ... 100: the cost of a solve vs n;
+#  - mobile_3r_whole_body: the paper's mobile manipulator as one body: the paper's split plan
+#                         driven by a real drive, a sliding base, penalty metrics, and the
+#                         no-slip geodesic by shooting and collocation;
 #  - paper_3r_as_written: the refusal of the endpoints as printed (d = h = 1);
 #  - REPORT.md:           `geodesic report` of every result; figures/: scripts/plot.py.
 set -euo pipefail
@@ -24,12 +27,14 @@ bash scripts/setup.sh
 mkdir -p results/figures
 
 # Experiments in which some runs are expected not to converge (exit status 3): the sweep's
-# coarsest settings are flagged inaccurate, and single shooting fails on the long motion.
-expect_partial=" paper_3r_sweep long_motion_3r "
+# coarsest settings are flagged inaccurate, single shooting fails on the long motion, and the
+# paper's split plan, driven by a real drive, misses the whole-body goal (misses_goal).
+expect_partial=" paper_3r_sweep long_motion_3r mobile_3r_whole_body "
 results=()
 chains=$(cd experiments/configs && ls chain_scaling_n*.json | sed 's/\.json$//')
 for name in paper_3r paper_3r_elbow_down paper_3r_settings paper_3r_metrics paper_3r_baselines \
-  paper_wheels paper_3r_sweep long_motion_3r puma560_metrics panda_ke $chains; do
+  paper_wheels paper_3r_sweep long_motion_3r puma560_metrics panda_ke $chains \
+  mobile_3r_whole_body; do
   set +e
   build/geodesic run "experiments/configs/$name.json" --out "results/$name.json"
   status=$?

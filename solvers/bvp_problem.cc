@@ -35,6 +35,15 @@ bool BvpProblem::IsValid(std::string* error) const {
   } else if (limited && !((problem.q_goal.array() >= problem.lower.array()).all() &&
                           (problem.q_goal.array() <= problem.upper.array()).all())) {
     msg << "q_goal: (" << problem.q_goal.transpose() << ") is outside the joint limits";
+  } else if (no_slip != nullptr &&
+             (std::max({no_slip->x, no_slip->y, no_slip->phi}) >= n ||
+              std::min({no_slip->x, no_slip->y, no_slip->phi}) < 0 || no_slip->x == no_slip->y ||
+              no_slip->x == no_slip->phi || no_slip->y == no_slip->phi)) {
+    msg << "no_slip: the drive's X, Y and Φ must be three distinct coordinates of the " << n
+        << " joints";
+  } else if (no_slip != nullptr && !problem.metric->has_forced_acceleration()) {
+    msg << "no_slip: metric " << problem.metric->name()
+        << " has no forced acceleration, which the constrained flow needs";
   } else {
     return true;
   }

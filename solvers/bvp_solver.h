@@ -11,6 +11,7 @@
 #include "core/registry.h"
 #include "core/status.h"
 #include "metrics/metric.h"
+#include "robots/drive_base.h"
 #include "solvers/integrator.h"
 
 namespace geo {
@@ -24,6 +25,12 @@ struct BvpProblem {
   /// Joint limits, when the robot model has them (empty otherwise): strategies that can
   /// impose bounds (collocation) do; the others report a violation in their message.
   Eigen::VectorXd lower, upper;
+  /// The no-slip constraint of a differential-drive base (robots/drive_base.h), or null. When
+  /// set, the problem is the sub-Riemannian one (docs/theory.md §9): the least-energy motion
+  /// with q̇ = B(q) u, whose normal extremals shooting integrates (solvers/no_slip_flow.h) and
+  /// whose energy collocation minimises (solvers/no_slip_collocation.h). Both need a metric with
+  /// has_forced_acceleration().
+  const DriveBase* no_slip = nullptr;
   /// Called after each iteration with its number and the boundary error reached (optional;
   /// for progress reports on long solves).
   std::function<void(int iteration, double boundary_error)> on_iteration;

@@ -8,6 +8,8 @@
 
 #include "IpIpoptApplication.hpp"
 #include "IpTNLP.hpp"
+#include "solvers/collocation_support.h"
+#include "solvers/no_slip_collocation.h"
 
 namespace geo {
 
@@ -268,50 +270,6 @@ bool CollocationOptions::IsValid(std::string* error) const {
 
 namespace {
 
-const char* ipopt_status_name(Ipopt::ApplicationReturnStatus status) {
-  switch (status) {
-    case Ipopt::Solve_Succeeded:
-      return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level:
-      return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected:
-      return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-      return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates:
-      return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop:
-      return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found:
-      return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded:
-      return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed:
-      return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation:
-      return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded:
-      return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom:
-      return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition:
-      return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option:
-      return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected:
-      return "Invalid_Number_Detected";
-    case Ipopt::Unrecoverable_Exception:
-      return "Unrecoverable_Exception";
-    case Ipopt::NonIpopt_Exception_Thrown:
-      return "NonIpopt_Exception_Thrown";
-    case Ipopt::Insufficient_Memory:
-      return "Insufficient_Memory";
-    case Ipopt::Internal_Error:
-      return "Internal_Error";
-  }
-  return "unknown Ipopt status";
-}
-
 /// The transcription as Ipopt's TNLP. The objective is zero (see Collocation).
 class CollocationTnlp final : public Ipopt::TNLP {
  public:
@@ -321,7 +279,7 @@ class CollocationTnlp final : public Ipopt::TNLP {
   CollocationTnlp(const BvpProblem& problem, const CollocationOptions& options,
                   std::chrono::steady_clock::time_point deadline)
       : problem_(problem),
-        deadline_(deadline),
+        monitor_(problem, deadline),
         nlp_(*problem.metric, options.nodes, options.scheme),
         g_(static_cast<size_t>(nlp_.constraints())),
         solution_(static_cast<size_t>(nlp_.variables())) {}
@@ -329,7 +287,7 @@ class CollocationTnlp final : public Ipopt::TNLP {
   CollocationTranscription& nlp() { return nlp_; }
   const std::vector<double>& solution() const { return solution_; }
   bool have_solution() const { return have_solution_; }
-  int iterations() const { return iterations_; }
+  int iterations() const { return monitor_.iterations(); }
   long constraint_evaluations = 0, jacobian_evaluations = 0, hessian_evaluations = 0;
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
@@ -437,14 +395,10 @@ class CollocationTnlp final : public Ipopt::TNLP {
                              Number /*alpha_pr*/, Index /*ls_trials*/,
                              const Ipopt::IpoptData* /*ip_data*/,
                              Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
-    iterations_ = iter;
-    if (problem_.on_iteration) problem_.on_iteration(iter, inf_pr);
-    // Ipopt 3.11 limits CPU time only; this stops it (User_Requested_Stop) on wall time too.
-    timed_out_ = std::chrono::steady_clock::now() > deadline_;
-    return !timed_out_;
+    return monitor_.after_iteration(iter, inf_pr);
   }
 
-  bool timed_out() const { return timed_out_; }
+  bool timed_out() const { return monitor_.timed_out(); }
 
   /// max |d| at the solution, by a fresh evaluation; infinity when it fails.
   double max_defect() {
@@ -475,32 +429,10 @@ class CollocationTnlp final : public Ipopt::TNLP {
   }
 
   const BvpProblem& problem_;
-  std::chrono::steady_clock::time_point deadline_;
+  collocation_support::IterationMonitor monitor_;
   CollocationTranscription nlp_;
   std::vector<double> g_, solution_;
-  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false, timed_out_ = false;
-  int iterations_ = 0;
-};
-
-/// Cubic Hermite basis on [0, 1] at s, scaled for an interval of length h: p(s) = h00 y0 +
-/// h10 h m0 + h01 y1 + h11 h m1, with its first two time derivatives.
-struct Hermite {
-  double p[4], dp[4], ddp[4];
-  Hermite(double s, double h) {
-    const double s2 = s * s, s3 = s2 * s;
-    p[0] = 2 * s3 - 3 * s2 + 1;
-    p[1] = (s3 - 2 * s2 + s) * h;
-    p[2] = -2 * s3 + 3 * s2;
-    p[3] = (s3 - s2) * h;
-    dp[0] = (6 * s2 - 6 * s) / h;
-    dp[1] = 3 * s2 - 4 * s + 1;
-    dp[2] = (-6 * s2 + 6 * s) / h;
-    dp[3] = 3 * s2 - 2 * s;
-    ddp[0] = (12 * s - 6) / (h * h);
-    ddp[1] = (6 * s - 4) / h;
-    ddp[2] = (-12 * s + 6) / (h * h);
-    ddp[3] = (6 * s - 2) / h;
-  }
+  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false;
 };
 
 /// The scheme's own interpolant of the nodal solution at `t` (see Collocation).
@@ -521,7 +453,7 @@ void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
     const auto a0 = A.col(k), a1 = A.col(k + 1);
     const auto row = static_cast<Eigen::Index>(i);
     if (nlp.scheme() == CollocationScheme::kHermiteSimpson) {
-      const Hermite b(tau / h, h);
+      const collocation_support::Hermite b(tau / h, h);
       out.q.row(row) = (b.p[0] * q0 + b.p[1] * v0 + b.p[2] * q1 + b.p[3] * v1).transpose();
       out.qd.row(row) = (b.p[0] * v0 + b.p[1] * a0 + b.p[2] * v1 + b.p[3] * a1).transpose();
       out.qdd.row(row) = (b.dp[0] * v0 + b.dp[1] * a0 + b.dp[2] * v1 + b.dp[3] * a1).transpose();
@@ -544,38 +476,8 @@ void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
 // The solver
 
 struct Collocation::IpoptState {
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
-
-  bool initialise(const CollocationOptions& options, std::string* error) {
-    // No console journal: Ipopt never writes to stdout. Above print_level 0 its journal goes
-    // to stderr.
-    app = new Ipopt::IpoptApplication(false);
-    if (options.print_level > 0) {
-      Ipopt::SmartPtr<Ipopt::Journal> journal = app->Jnlst()->AddFileJournal(
-          "console", "stderr", static_cast<Ipopt::EJournalLevel>(options.print_level));
-      if (Ipopt::IsNull(journal)) {
-        *error = "Ipopt: could not open its journal on stderr";
-        return false;
-      }
-    }
-    Ipopt::OptionsList& o = *app->Options();
-    o.SetStringValue("sb", "yes");
-    o.SetIntegerValue("print_level", options.print_level);
-    o.SetNumericValue("tol", options.tol);
-    o.SetNumericValue("constr_viol_tol", options.tol);
-    o.SetIntegerValue("max_iter", options.max_iterations);
-    o.SetNumericValue("max_cpu_time", options.max_time_s);
-    o.SetStringValue("hessian_approximation", options.hessian == CollocationOptions::Hessian::kExact
-                                                  ? "exact"
-                                                  : "limited-memory");
-    o.SetStringValue("linear_solver", options.linear_solver);
-    // "": no ipopt.opt from the working directory may change a run.
-    if (app->Initialize("") != Ipopt::Solve_Succeeded) {
-      *error = "Ipopt: initialisation failed";
-      return false;
-    }
-    return true;
-  }
+  // The Riemannian and the no-slip transcriptions' (solve_no_slip sets options of its own).
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app, no_slip_app;
 };
 
 Collocation::Collocation(const CollocationOptions& options) : options_(options) {}
@@ -618,74 +520,37 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
   }
   const int n = problem.metric->dimension();
 
-  if (!ipopt_) {
-    auto state = std::make_unique<IpoptState>();
-    if (!state->initialise(options_, &error)) {
+  if (!ipopt_) ipopt_ = std::make_unique<IpoptState>();
+  Ipopt::SmartPtr<Ipopt::IpoptApplication>& made =
+      problem.no_slip != nullptr ? ipopt_->no_slip_app : ipopt_->app;
+  if (Ipopt::IsNull(made)) {
+    made = collocation_support::make_application(options_, &error);
+    if (Ipopt::IsNull(made)) {
       result.status = SolveStatus::kInvalidInput;
       result.message = error;
       return result;
     }
-    ipopt_ = std::move(state);
   }
-  Ipopt::IpoptApplication& app = *ipopt_->app;
-  Ipopt::SmartPtr<CollocationTnlp> tnlp =
-      new CollocationTnlp(problem, options_,
-                          started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                        std::chrono::duration<double>(options_.max_time_s)));
+  Ipopt::IpoptApplication& app = *made;
+  if (problem.no_slip != nullptr) return solve_no_slip(problem, options_, app, started);
+  Ipopt::SmartPtr<CollocationTnlp> tnlp = new CollocationTnlp(
+      problem, options_, collocation_support::deadline(started, options_.max_time_s));
   const Ipopt::ApplicationReturnStatus ipopt_status = app.OptimizeTNLP(tnlp);
   CollocationTranscription& nlp = tnlp->nlp();
   const double max_defect = tnlp->max_defect();  // also evaluates a_k at the solution
   result.iterations = tnlp->iterations();
 
   std::ostringstream msg;
-  msg << "Ipopt: " << ipopt_status_name(ipopt_status) << " after " << result.iterations
-      << " iteration" << (result.iterations == 1 ? "" : "s") << ", max defect " << max_defect;
+  msg << "Ipopt: " << collocation_support::status_name(ipopt_status) << " after "
+      << result.iterations << " iteration" << (result.iterations == 1 ? "" : "s") << ", max defect "
+      << max_defect;
   const bool limited = problem.lower.size() == n;
-  switch (ipopt_status) {
-    case Ipopt::Solve_Succeeded:
-    case Ipopt::Feasible_Point_Found:
-      if (max_defect <= options_.tol) {
-        result.status = SolveStatus::kConverged;
-      } else {
-        result.status = SolveStatus::kInaccurate;
-        msg << " (above tol " << options_.tol << ")";
-      }
-      break;
-    case Ipopt::Solved_To_Acceptable_Level:
-      result.status = SolveStatus::kInaccurate;
-      break;
-    case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded:
-      result.status = SolveStatus::kMaxIterations;
-      break;
-    case Ipopt::User_Requested_Stop:
-      if (tnlp->timed_out()) {
-        result.status = SolveStatus::kMaxIterations;
-        msg << " (wall time above max_time_s " << options_.max_time_s << " s)";
-      } else {
-        result.status = SolveStatus::kStalled;
-      }
-      break;
-    case Ipopt::Invalid_Option:
-    case Ipopt::Invalid_Problem_Definition:
-      result.status = SolveStatus::kInvalidInput;
-      break;
-    case Ipopt::Infeasible_Problem_Detected:
-    case Ipopt::Restoration_Failed:
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-    case Ipopt::Diverging_Iterates:
-    case Ipopt::Error_In_Step_Computation:
-    case Ipopt::Not_Enough_Degrees_Of_Freedom:
-      result.status = SolveStatus::kStalled;
-      if (limited) {
-        msg << "; the joint limits bound every node: a limit that cuts the collocated geodesic "
-               "leaves the square defect system without a solution inside them";
-      }
-      break;
-    default:
-      result.status = SolveStatus::kIntegrationFailed;
-      break;
-  }
+  result.status = collocation_support::solve_status(
+      ipopt_status, tnlp->timed_out(), max_defect, options_,
+      limited ? "; the joint limits bound every node: a limit that cuts the collocated geodesic "
+                "leaves the square defect system without a solution inside them"
+              : nullptr,
+      msg);
   if (result.status != SolveStatus::kConverged && result.status != SolveStatus::kInvalidInput &&
       nlp.singular_evaluations() > 0) {
     result.status = SolveStatus::kSingularMetric;

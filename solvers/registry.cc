@@ -28,8 +28,10 @@ const BvpRegistry& bvp_registry() {
       {
           {"collocation",
            "direct transcription (Hermite-Simpson or trapezoidal defects on a uniform grid) solved "
-           "with Ipopt; params nodes, scheme, tol, max_iterations, hessian, linear_solver, "
-           "print_level, max_time_s, speed_tol",
+           "with Ipopt; with a no-slip differential-drive base, the least-energy motion under "
+           "q̇ = B(q) u (nodal configurations and controls) instead of the geodesic; params "
+           "nodes, scheme, tol, max_iterations, hessian, linear_solver, print_level, max_time_s, "
+           "speed_tol",
            &Collocation::from_params},
           {"shooting",
            "Newton on q̇(0) (or, with segments > 1, on the node states of multiple shooting) with "

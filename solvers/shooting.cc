@@ -15,33 +15,31 @@ namespace geo {
 namespace {
 
 /// Reports the samples of one segment: output k of the segment's integration is sample
-/// index[k], or no sample (the segment's own start or end) when index[k] < 0.
+/// index[k], or no sample (the segment's own start or end) when index[k] < 0. The kinematics
+/// (q̇, q̈ and the exact jerk) come from `flow`, a flow of its own: evaluating them does not
+/// disturb the one being integrated.
 class Sampler final : public OdeObserver {
  public:
-  Sampler(const Metric& metric, MetricData& data, int n, Trajectory& traj)
-      : metric_(metric), data_(data), n_(n), traj_(traj), a_(n), jerk_(n) {}
+  Sampler(ShootingFlow& flow, int n, Trajectory& traj)
+      : flow_(flow), n_(n), traj_(traj), qd_(n), qdd_(n), qddd_(n) {}
   void at(int k, double t, VecIn y, VecIn ydot) override {
     const int i = index[static_cast<size_t>(k)];
     if (i < 0) return;
     traj_.t[static_cast<size_t>(i)] = t;
     traj_.q.row(i) = y.head(n_);
-    traj_.qd.row(i) = y.segment(n_, n_);
-    traj_.qdd.row(i) = ydot.segment(n_, n_);
-    // d/dt a(q, v) = ∂a/∂q v + ∂a/∂v a: the tangent map along the flow itself.
-    ok_ = metric_.acceleration_tangent(y.head(n_), y.segment(n_, n_), y.segment(n_, n_),
-                                       ydot.segment(n_, n_), a_, jerk_, data_) &&
-          ok_;
-    traj_.qddd.row(i) = jerk_;
+    ok_ = flow_.kinematics(y.head(2 * n_), ydot.head(2 * n_), qd_, qdd_, qddd_) && ok_;
+    traj_.qd.row(i) = qd_;
+    traj_.qdd.row(i) = qdd_;
+    traj_.qddd.row(i) = qddd_;
   }
   bool ok() const { return ok_; }
   std::vector<int> index;
 
  private:
-  const Metric& metric_;
-  MetricData& data_;
+  ShootingFlow& flow_;
   int n_;
   Trajectory& traj_;
-  Eigen::VectorXd a_, jerk_;
+  Eigen::VectorXd qd_, qdd_, qddd_;
   bool ok_ = true;
 };
 
@@ -54,12 +52,12 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
       n_(problem.metric->dimension()),
       S_(segments),
       exact_(jacobian == ShootingOptions::Jacobian::kVariational),
-      sensitive_v_(*problem.metric, GeodesicOde::Sensitivity::kVelocity),
-      sensitive_x_(*problem.metric, GeodesicOde::Sensitivity::kState),
-      plain_(*problem.metric, GeodesicOde::Sensitivity::kNone),
-      y_v_(segments == 1 ? sensitive_v_.dimension() : 0),
-      y_x_(segments > 1 ? sensitive_x_.dimension() : 0),
-      y_plain_(plain_.dimension()),
+      sensitive_v_(make_flow(problem, ShootingFlow::Sensitivity::kVelocity)),
+      sensitive_x_(make_flow(problem, ShootingFlow::Sensitivity::kState)),
+      plain_(make_flow(problem, ShootingFlow::Sensitivity::kNone)),
+      y_v_(segments == 1 ? sensitive_v_->dimension() : 0),
+      y_x_(segments > 1 ? sensitive_x_->dimension() : 0),
+      y_plain_(plain_->dimension()),
       phi_(Eigen::MatrixXd::Zero(2 * n_, 2 * n_ * segments)),
       ends_(2 * n_, segments),
       x_(2 * n_),
@@ -67,7 +65,6 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
       x_minus_(2 * n_),
       r_plus_(2 * n_),
       r_minus_(2 * n_),
-      G_start_(n_, n_),
       A_(2 * n_, n_),
       A_next_(2 * n_, n_),
       a_(2 * n_),
@@ -77,17 +74,23 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
       identity_(Eigen::MatrixXd::Identity(n_, n_)),
       rhs_(n_),
       dv_(n_),
-      lu_(n_) {
-  problem.metric->tensor(problem.q_start, G_start_, plain_.metric_data());
+      lu_(n_) {}
+
+void ShootingSystem::initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) {
+  const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
+  plain_->unknowns_for_velocity(problem_.q_start, v0 ? *v0 : dq, z.head(n_));
+  for (int j = 1; j < S_; ++j) {
+    auto q_j = z.segment(n_ + 2 * n_ * (j - 1), n_);
+    q_j = problem_.q_start + node_time(j) * dq;
+    plain_->unknowns_for_velocity(q_j, dq, z.segment(2 * n_ * j, n_));
+  }
 }
 
-void ShootingSystem::initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) const {
-  const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
-  z.head(n_) = v0 ? *v0 : dq;
-  for (int j = 1; j < S_; ++j) {
-    z.segment(n_ + 2 * n_ * (j - 1), n_) = problem_.q_start + node_time(j) * dq;
-    z.segment(2 * n_ * j, n_) = dq;
-  }
+Eigen::VectorXd ShootingSystem::initial_velocity(VecIn z) {
+  start_state(0, z, x_);
+  Eigen::VectorXd qd(n_);
+  plain_->velocity(x_, qd);
+  return qd;
 }
 
 void ShootingSystem::start_state(int j, VecIn z, VecOut x) const {
@@ -111,7 +114,7 @@ bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
   // Single shooting needs ∂/∂v(0) only. With segments, every shot (the first too) integrates
   // all 2n state sensitivities, so that the integrator's workspace keeps one size and the
   // Newton iterations do not reallocate it.
-  GeodesicOde& ode = !with_jacobian ? plain_ : (S_ == 1 ? sensitive_v_ : sensitive_x_);
+  ShootingFlow& ode = !with_jacobian ? *plain_ : (S_ == 1 ? *sensitive_v_ : *sensitive_x_);
   Eigen::VectorXd& y = !with_jacobian ? y_plain_ : (S_ == 1 ? y_v_ : y_x_);
   ode.clear_singularity();
   ode.initial_state(x.head(n_), x.tail(n_), y);
@@ -151,7 +154,7 @@ bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
     const int cols = S_ == 1 ? n_ : 2 * n_;
     const int first = 2 * n_ * j + (S_ == 1 ? n_ : 0);
     phi_.block(0, first, n_, cols) = ode.sensitivity_q(y);
-    phi_.block(n_, first, n_, cols) = ode.sensitivity_v(y);
+    phi_.block(n_, first, n_, cols) = ode.sensitivity_w(y);
   }
   return true;
 }
@@ -257,20 +260,17 @@ double ShootingSystem::newton_step(VecIn R, VecOut dz, double min_rcond) {
   return rcond;
 }
 
-double ShootingSystem::speed_drift(VecIn z) const {
-  const Metric& metric = *problem_.metric;
-  MetricData& data = plain_.metric_data();
-  const double s0 = z.head(n_).dot(G_start_ * z.head(n_));  // once per solve
+double ShootingSystem::speed_drift(VecIn z) {
+  ShootingFlow& flow = *plain_;
+  start_state(0, z, x_);
+  const double s0 = flow.invariant(x_);
   double drift = 0.0;
   for (int j = 0; j < S_; ++j) {
     if (j > 0) {
-      const auto x = z.segment(n_ + 2 * n_ * (j - 1), 2 * n_);
-      drift =
-          std::max(drift, relative_speed_change(metric.speed(x.head(n_), x.tail(n_), data), s0));
+      drift = std::max(drift, relative_speed_change(
+                                  flow.invariant(z.segment(n_ + 2 * n_ * (j - 1), 2 * n_)), s0));
     }
-    drift =
-        std::max(drift, relative_speed_change(
-                            metric.speed(ends_.col(j).head(n_), ends_.col(j).tail(n_), data), s0));
+    drift = std::max(drift, relative_speed_change(flow.invariant(ends_.col(j)), s0));
   }
   return drift;
 }
@@ -280,7 +280,7 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
   const size_t m = ts.size();
   out.t.assign(m, 0.0);
   for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
-  Sampler sampler(*problem_.metric, plain_.metric_data(), n_, out);
+  Sampler sampler(*plain_, n_, out);
   std::vector<double> times;
   times.reserve(m + 2);
   sampler.index.reserve(m + 2);
@@ -309,7 +309,7 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
     // The same system as the converged shots, sensitivities included: an adaptive integrator
     // (CVODE) then takes the same steps, so the samples lie on the trajectory whose boundary
     // error Newton measured, not on a re-integration with its own error.
-    GeodesicOde& ode = S_ == 1 ? sensitive_v_ : sensitive_x_;
+    ShootingFlow& ode = S_ == 1 ? *sensitive_v_ : *sensitive_x_;
     Eigen::VectorXd& y = S_ == 1 ? y_v_ : y_x_;
     ode.clear_singularity();
     ode.initial_state(x_.head(n_), x_.tail(n_), y);
@@ -409,7 +409,7 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   double defect = std::numeric_limits<double>::infinity();  // max |c_j| of the last iterate
   const auto finish = [&](SolveStatus status, std::string message) {
     result.status = status;
-    result.initial_velocity = z.head(n);
+    result.initial_velocity = system.initial_velocity(z);
     result.message = std::move(message);
     result.rhs_evaluations = system.rhs_evaluations;
     result.statistics = {
@@ -479,8 +479,9 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     const double rcond = system.newton_step(R, delta, kSingularJacobianRcond);
     if (!(rcond > kSingularJacobianRcond)) {
       std::ostringstream msg;
-      msg << "shooting Jacobian ∂q(1)/∂q̇(0)" << (S > 1 ? " (condensed from the segments)" : "")
-          << " is singular (rcond " << rcond << ") after " << result.iterations
+      msg << "shooting Jacobian ∂q(1)/∂" << system.flow().unknowns_name()
+          << (S > 1 ? " (condensed from the segments)" : "") << " is singular (rcond " << rcond
+          << ") after " << result.iterations
           << " iterations (q_goal is conjugate to q_start along this geodesic)";
       finish(SolveStatus::kSingularJacobian, msg.str());
       break;

@@ -5,7 +5,7 @@
 #include <Eigen/LU>
 
 #include "solvers/bvp_solver.h"
-#include "solvers/geodesic_ode.h"
+#include "solvers/flow.h"
 
 namespace geo {
 
@@ -61,8 +61,14 @@ class ShootingSystem {
   int segments() const { return S_; }
   int unknowns() const { return 2 * n_ * S_ - n_; }
   double node_time(int j) const { return static_cast<double>(j) / S_; }
-  /// The joint-space line at the nodes; `v0`, when given, replaces v_0 (ShootingOptions).
-  void initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) const;
+  /// The joint-space line at the nodes; `v0`, when given, replaces v_0 (ShootingOptions). For a
+  /// flow whose unknowns are not q̇ (NoSlipFlow), the unknowns of the line's velocity
+  /// (ShootingFlow::unknowns_for_velocity).
+  void initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z);
+  /// q̇(0) of the iterate z.
+  Eigen::VectorXd initial_velocity(VecIn z);
+  /// The problem's flow (GeodesicOde, or NoSlipFlow under the no-slip constraint).
+  ShootingFlow& flow() { return *plain_; }
 
   /// R(z) and, when `with_jacobian`, the transition blocks. False when an integration failed;
   /// `failure` and `message` then say how.
@@ -76,7 +82,7 @@ class ShootingSystem {
   double newton_step(VecIn R, VecOut dz, double min_rcond);
   /// max over the segments of |s − s_0| / s_0, s the speed q̇ᵀGq̇ at each segment's start and end
   /// and s_0 that at t = 0, for the z and ends of the last successful evaluate.
-  double speed_drift(VecIn z) const;
+  double speed_drift(VecIn z);
   /// Samples the geodesic at problem.t_samples, each time integrated from the node of its segment
   /// ([t_j, t_{j+1}), t = 1 in the last), with the exact jerk. False, `out` empty and `message`
   /// extended, on failure.
@@ -101,12 +107,11 @@ class ShootingSystem {
   Integrator& integrator_;
   int n_, S_;
   bool exact_;
-  GeodesicOde sensitive_v_, sensitive_x_, plain_;
+  std::unique_ptr<ShootingFlow> sensitive_v_, sensitive_x_, plain_;
   Eigen::VectorXd y_v_, y_x_, y_plain_;
   Eigen::MatrixXd phi_;   // 2n × 2nS: Φ_j at columns 2n j (only block 0's v columns are used)
   Eigen::MatrixXd ends_;  // 2n × S: φ_j(x_j)
   Eigen::VectorXd x_, x_plus_, x_minus_, r_plus_, r_minus_;
-  Eigen::MatrixXd G_start_;  // G(q_start), the same for every shot
   // newton_step's workspace: the elimination's A_j (2n × n) and a_j (2n), the condensed n × n
   // Newton matrix, its inverse and LU.
   Eigen::MatrixXd A_, A_next_;

@@ -41,6 +41,10 @@ GEO_METRIC_CONFORMANCE(Chain10Pose, .robot = R"({"model": "chain", "n": 10})", .
 GEO_METRIC_CONFORMANCE(Chain50KineticEnergy, .robot = R"({"model": "chain", "n": 50})", .metric = R"({"type": "kinetic_energy"})");
 GEO_METRIC_CONFORMANCE(Chain50ArcLength, .robot = R"({"model": "chain", "n": 50})", .metric = R"({"type": "arc_length", "regularization": 1e-3})");
 GEO_METRIC_CONFORMANCE(Chain50Pose, .robot = R"({"model": "chain", "n": 50})", .metric = R"({"type": "pose", "regularization": 1e-3})");
+GEO_METRIC_CONFORMANCE(PaperMobileManipulatorKineticEnergy, .robot = R"({"model": "paper_mobile_manipulator", "d": 0.4, "h": 0.3, "platform_mass": 3.0, "platform_inertia": 0.8, "masses": [0.5, 1.2, 0.9]})", .metric = R"({"type": "kinetic_energy"})");
+GEO_METRIC_CONFORMANCE(PaperMobileManipulatorPenalty, .robot = R"({"model": "paper_mobile_manipulator", "d": 0.4, "h": 0.3, "platform_mass": 3.0, "platform_inertia": 0.8, "masses": [0.5, 1.2, 0.9]})", .metric = R"({"type": "penalty", "penalty": 7.0})");
+GEO_METRIC_CONFORMANCE(MobilePandaKineticEnergy, .robot = R"({"model": "mobile", "arm": {"model": "panda"}, "mount": {"xyz": [0.1, 0.0, 0.4]}})", .metric = R"({"type": "kinetic_energy"})");
+GEO_METRIC_CONFORMANCE(MobilePandaPenalty, .robot = R"({"model": "mobile", "arm": {"model": "panda"}, "mount": {"xyz": [0.1, 0.0, 0.4]}})", .metric = R"({"type": "penalty", "penalty": 50.0})");
 // clang-format on
 
 }  // namespace
