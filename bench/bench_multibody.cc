@@ -38,6 +38,8 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
+#include "solvers/geodesic_ode.h"
+#include "solvers/no_slip_flow.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
 
@@ -302,6 +304,15 @@ void BM_Rhs(benchmark::State& state, const Scene& scene, const json& metric_json
   state.counters["directions"] = m;
 }
 
+/// The whole-body flows' right-hand sides at the start state of the shipped case (q = start,
+/// q̇ = the projection of goal − start on the allowed velocities, μ = 0.3): `no_slip` the
+/// no-slip flow (solvers/no_slip_flow.h), `geodesic` the sliding base's geodesic flow; with no
+/// sensitivities (`rhs`), the n of single shooting (`rhs-n`), and the exact Jacobian
+/// (`jacobian`).
+enum class FlowLoad { kPlain, kSensitivities, kJacobian };
+
+void BM_FlowRhs(benchmark::State& state, bool no_slip, FlowLoad load);
+
 /// The per-solve set-up of shooting on the Panda's kinetic energy: one ShootingSystem.
 void BM_ShootingSetup(benchmark::State& state) {
   RhsSetup* setup = nullptr;
@@ -323,6 +334,49 @@ void BM_ShootingSetup(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   allocations.report(state);
+}
+
+Scene paper_mobile_manipulator();
+
+void BM_FlowRhs(benchmark::State& state, bool no_slip, FlowLoad load) {
+  RhsSetup* setup = nullptr;
+  try {
+    setup = &rhs_setup(paper_mobile_manipulator(), metric_config("kinetic_energy"));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const geo::Metric& metric = *setup->ex.metric;
+  const geo::DriveBase& drive = *setup->ex.robot->drive_base();
+  const int n = setup->n;
+  using S = geo::ShootingFlow::Sensitivity;
+  const S s = load == FlowLoad::kSensitivities ? S::kVelocity : S::kNone;
+  std::unique_ptr<geo::ShootingFlow> flow;
+  if (no_slip) {
+    flow = std::make_unique<geo::NoSlipFlow>(metric, drive, s);
+  } else {
+    flow = std::make_unique<geo::GeodesicOde>(metric, s);
+  }
+  Eigen::VectorXd w(n), y(flow->dimension()), ydot(flow->dimension());
+  flow->unknowns_for_velocity(setup->q, setup->v, w);
+  if (no_slip) w[n - 1] = 0.3;
+  flow->initial_state(setup->q, w, y);
+  Eigen::MatrixXd J(2 * n, 2 * n);
+  const auto call = [&] {
+    return load == FlowLoad::kJacobian ? flow->base_jacobian(0.0, y.head(2 * n), J)
+                                       : flow->rhs(0.0, y, ydot);
+  };
+  if (call() != 0) {
+    state.SkipWithError("the flow failed at the benchmark state");
+    return;
+  }
+  const AllocationCount allocations;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(call());
+    benchmark::ClobberMemory();
+  }
+  allocations.report(state);
+  state.counters["n"] = n;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -661,6 +715,17 @@ bool register_multibody_benchmarks() {
           name.c_str(), [&scene = r.scene, metric = r.metric, k](benchmark::State& state) {
             BM_Rhs(state, scene, metric, k);
           });
+    }
+  }
+  for (const bool no_slip : {true, false}) {
+    for (const auto& [load, name] :
+         {std::pair{FlowLoad::kPlain, "rhs"}, std::pair{FlowLoad::kSensitivities, "rhs-n"},
+          std::pair{FlowLoad::kJacobian, "jacobian"}}) {
+      const std::string label = std::string("mb_flow/paper_mobile_manipulator/kinetic_energy/") +
+                                (no_slip ? "no_slip/" : "geodesic/") + name;
+      benchmark::RegisterBenchmark(label.c_str(), [no_slip, load = load](benchmark::State& st) {
+        BM_FlowRhs(st, no_slip, load);
+      });
     }
   }
   benchmark::RegisterBenchmark("mb_setup/panda/kinetic_energy/shooting-system", BM_ShootingSetup)

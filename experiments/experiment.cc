@@ -517,7 +517,8 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
   for (double l : lengths) total += l;
   std::vector<double> tau(L + 1, 0.0);
   for (size_t k = 0; k < L; ++k)
-    tau[k + 1] = total > 0.0 ? tau[k] + lengths[k] / total : static_cast<double>(k + 1) / L;
+    tau[k + 1] = total > 0.0 ? tau[k] + lengths[k] / total
+                             : static_cast<double>(k + 1) / static_cast<double>(L);
   tau[L] = 1.0;
   // The whole plan at the run's samples, leg by leg.
   const std::vector<double>& t = whole.t_samples;
@@ -848,6 +849,8 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
     run["iterations"] = o.bvp.iterations;
     run["rhs_evaluations"] = o.bvp.rhs_evaluations;
     run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
+    if (o.bvp.initial_costate.size() > 0)
+      run["initial_costate"] = vector_json(o.bvp.initial_costate);
     run["statistics"] = o.bvp.statistics;
     if (!o.legs.empty()) {
       json& legs = run["legs"] = json::array();

@@ -57,6 +57,9 @@ struct BvpResult {
   double solve_time_s = 0.0;         ///< wall time of the solve, excluding the sampling pass
   double boundary_error = 0.0;       ///< max |q(1) − q_goal| of the last iterate
   Eigen::VectorXd initial_velocity;  ///< q̇(0) of the last iterate
+  /// p(0) = G q̇(0) + μ(0) aᵀ of the last iterate, for the no-slip problem solved by shooting on
+  /// its normal extremals (docs/theory.md eq T12); empty otherwise.
+  Eigen::VectorXd initial_costate;
   /// Strategy- and integrator-specific counters (integrator steps, error-test failures,
   /// optimiser statistics...), by name; written to the run's `statistics` in the result.
   std::map<std::string, double> statistics;

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "IpIpoptApplication.hpp"
-#include "IpTNLP.hpp"
 #include "solvers/collocation_support.h"
 #include "solvers/no_slip_collocation.h"
 
@@ -57,6 +56,18 @@ CollocationTranscription::Interval::Interval(int s)
       Fm(Eigen::MatrixXd::Zero(s, s)),
       Bk(s, s),
       Bk1(s, s) {}
+
+void CollocationTranscription::initial_guess(VecIn q_start, VecIn q_goal, double* x) const {
+  const int s = 2 * n_;
+  const Eigen::VectorXd dq = q_goal - q_start;
+  for (int k = 0; k < nodes_; ++k) {
+    Eigen::Map<Eigen::VectorXd> xk(x + s * k, s);
+    xk.head(n_) = q_start + (k * h_) * dq;
+    xk.tail(n_) = dq;
+  }
+  // Exactly q_goal, not its rounded line value.
+  Eigen::Map<Eigen::VectorXd>(x + node_offset(nodes_ - 1), n_) = q_goal;
+}
 
 int CollocationTranscription::hessian_nonzeros() const {
   const int s = 2 * n_;
@@ -268,172 +279,10 @@ bool CollocationOptions::IsValid(std::string* error) const {
   return false;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The solver
+
 namespace {
-
-/// The transcription as Ipopt's TNLP. The objective is zero (see Collocation).
-class CollocationTnlp final : public Ipopt::TNLP {
- public:
-  using Index = Ipopt::Index;
-  using Number = Ipopt::Number;
-
-  CollocationTnlp(const BvpProblem& problem, const CollocationOptions& options,
-                  std::chrono::steady_clock::time_point deadline)
-      : problem_(problem),
-        monitor_(problem, deadline),
-        nlp_(*problem.metric, options.nodes, options.scheme),
-        g_(static_cast<size_t>(nlp_.constraints())),
-        solution_(static_cast<size_t>(nlp_.variables())) {}
-
-  CollocationTranscription& nlp() { return nlp_; }
-  const std::vector<double>& solution() const { return solution_; }
-  bool have_solution() const { return have_solution_; }
-  int iterations() const { return monitor_.iterations(); }
-  long constraint_evaluations = 0, jacobian_evaluations = 0, hessian_evaluations = 0;
-
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
-    n = nlp_.variables();
-    m = nlp_.constraints();
-    nnz_jac_g = nlp_.jacobian_nonzeros();
-    nnz_h_lag = nlp_.hessian_nonzeros();
-    index_style = C_STYLE;
-    return true;
-  }
-
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
-                       Number* g_u) override {
-    constexpr double kInf = 2e19;  // beyond Ipopt's nlp_{lower,upper}_bound_inf: no bound
-    const int dof = nlp_.dof(), s = 2 * dof, last = nlp_.nodes() - 1;
-    std::fill(x_l, x_l + n, -kInf);
-    std::fill(x_u, x_u + n, kInf);
-    const bool limited = problem_.lower.size() == dof;
-    for (int k = 1; k < last && limited; ++k) {
-      for (int i = 0; i < dof; ++i) {
-        x_l[s * k + i] = problem_.lower[i];
-        x_u[s * k + i] = problem_.upper[i];
-      }
-    }
-    for (int i = 0; i < dof; ++i) {
-      x_l[i] = x_u[i] = problem_.q_start[i];
-      x_l[s * last + i] = x_u[s * last + i] = problem_.q_goal[i];
-    }
-    std::fill(g_l, g_l + m, 0.0);
-    std::fill(g_u, g_u + m, 0.0);
-    return true;
-  }
-
-  /// The joint line q(t) = q_start + t (q_goal − q_start), v = q_goal − q_start.
-  bool get_starting_point(Index /*n*/, bool init_x, Number* x, bool init_z, Number* /*z_L*/,
-                          Number* /*z_U*/, Index /*m*/, bool init_lambda,
-                          Number* /*lambda*/) override {
-    if (!init_x || init_z || init_lambda) return false;
-    const int dof = nlp_.dof(), s = 2 * dof;
-    const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
-    for (int k = 0; k < nlp_.nodes(); ++k) {
-      Eigen::Map<Eigen::VectorXd> xk(x + s * k, s);
-      xk.head(dof) = problem_.q_start + (k * nlp_.step()) * dq;
-      xk.tail(dof) = dq;
-    }
-    pin_goal(x);  // exactly q_goal, not its rounded line value
-    return true;
-  }
-
-  bool eval_f(Index /*n*/, const Number* /*x*/, bool /*new_x*/, Number& obj_value) override {
-    obj_value = 0.0;
-    return true;
-  }
-
-  bool eval_grad_f(Index n, const Number* /*x*/, bool /*new_x*/, Number* grad_f) override {
-    std::fill(grad_f, grad_f + n, 0.0);
-    return true;
-  }
-
-  bool eval_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Number* g) override {
-    ++constraint_evaluations;
-    if (!update(x, new_x)) return false;
-    nlp_.defects(g);
-    return true;
-  }
-
-  bool eval_jac_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Index /*nele_jac*/,
-                  Index* iRow, Index* jCol, Number* values) override {
-    if (values == nullptr) {
-      nlp_.jacobian_structure(iRow, jCol);
-      return true;
-    }
-    ++jacobian_evaluations;
-    if (!update(x, new_x)) return false;
-    nlp_.jacobian(values);
-    return true;
-  }
-
-  bool eval_h(Index /*n*/, const Number* x, bool new_x, Number /*obj_factor*/, Index /*m*/,
-              const Number* lambda, bool /*new_lambda*/, Index /*nele_hess*/, Index* iRow,
-              Index* jCol, Number* values) override {
-    if (values == nullptr) {
-      nlp_.hessian_structure(iRow, jCol);
-      return true;
-    }
-    ++hessian_evaluations;
-    if (new_x) evaluated_ = false;
-    return nlp_.hessian(x, lambda, values);
-  }
-
-  void finalize_solution(Ipopt::SolverReturn /*status*/, Index n, const Number* x,
-                         const Number* /*z_L*/, const Number* /*z_U*/, Index /*m*/,
-                         const Number* /*g*/, const Number* /*lambda*/, Number obj_value,
-                         const Ipopt::IpoptData* /*ip_data*/,
-                         Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
-    std::copy(x, x + n, solution_.begin());
-    objective = obj_value;
-    have_solution_ = true;
-  }
-
-  bool intermediate_callback(Ipopt::AlgorithmMode /*mode*/, Index iter, Number /*obj_value*/,
-                             Number inf_pr, Number /*inf_du*/, Number /*mu*/, Number /*d_norm*/,
-                             Number /*regularization_size*/, Number /*alpha_du*/,
-                             Number /*alpha_pr*/, Index /*ls_trials*/,
-                             const Ipopt::IpoptData* /*ip_data*/,
-                             Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
-    return monitor_.after_iteration(iter, inf_pr);
-  }
-
-  bool timed_out() const { return monitor_.timed_out(); }
-
-  /// max |d| at the solution, by a fresh evaluation; infinity when it fails.
-  double max_defect() {
-    if (!have_solution_ || !nlp_.evaluate(solution_.data())) {
-      return std::numeric_limits<double>::infinity();
-    }
-    nlp_.defects(g_.data());
-    double worst = 0.0;
-    for (double d : g_) worst = std::max(worst, std::abs(d));
-    return worst;
-  }
-
-  double objective = 0.0;
-
- private:
-  /// Ipopt evaluates g and its Jacobian at the same x: one pass of the metric serves both.
-  bool update(const Number* x, bool new_x) {
-    if (new_x || !evaluated_) {
-      evaluated_ = false;
-      evaluation_ok_ = nlp_.evaluate(x);
-      evaluated_ = true;
-    }
-    return evaluation_ok_;
-  }
-  void pin_goal(Number* x) const {
-    const int dof = nlp_.dof(), s = 2 * dof;
-    Eigen::Map<Eigen::VectorXd>(x + s * (nlp_.nodes() - 1), dof) = problem_.q_goal;
-  }
-
-  const BvpProblem& problem_;
-  collocation_support::IterationMonitor monitor_;
-  CollocationTranscription nlp_;
-  std::vector<double> g_, solution_;
-  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false;
-};
 
 /// The scheme's own interpolant of the nodal solution at `t` (see Collocation).
 void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
@@ -470,10 +319,22 @@ void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
   }
 }
 
-}  // namespace
+/// The speed q̇ᵀGq̇ at the nodes of the solution x: its largest change relative to the start's.
+double nodal_speed_drift(const Metric& metric, const CollocationTranscription& nlp,
+                         const std::vector<double>& x) {
+  const int n = nlp.dof();
+  double s0 = 0.0, drift = 0.0;
+  for (int k = 0; k < nlp.nodes(); ++k) {
+    const double* xk = x.data() + nlp.node_offset(k);
+    const double speed = metric.speed(Eigen::Map<const Eigen::VectorXd>(xk, n),
+                                      Eigen::Map<const Eigen::VectorXd>(xk + n, n));
+    if (k == 0) s0 = speed;
+    drift = std::max(drift, relative_speed_change(speed, s0));
+  }
+  return drift;
+}
 
-// ---------------------------------------------------------------------------------------------
-// The solver
+}  // namespace
 
 struct Collocation::IpoptState {
   // The Riemannian and the no-slip transcriptions' (solve_no_slip sets options of its own).
@@ -533,42 +394,23 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
   }
   Ipopt::IpoptApplication& app = *made;
   if (problem.no_slip != nullptr) return solve_no_slip(problem, options_, app, started);
-  Ipopt::SmartPtr<CollocationTnlp> tnlp = new CollocationTnlp(
-      problem, options_, collocation_support::deadline(started, options_.max_time_s));
-  const Ipopt::ApplicationReturnStatus ipopt_status = app.OptimizeTNLP(tnlp);
-  CollocationTranscription& nlp = tnlp->nlp();
-  const double max_defect = tnlp->max_defect();  // also evaluates a_k at the solution
-  result.iterations = tnlp->iterations();
 
+  collocation_support::IpoptSolve<CollocationTranscription> ipopt(
+      app, problem, options_, started, *problem.metric, options_.nodes, options_.scheme);
   std::ostringstream msg;
-  msg << "Ipopt: " << collocation_support::status_name(ipopt_status) << " after "
-      << result.iterations << " iteration" << (result.iterations == 1 ? "" : "s") << ", max defect "
-      << max_defect;
-  const bool limited = problem.lower.size() == n;
-  result.status = collocation_support::solve_status(
-      ipopt_status, tnlp->timed_out(), max_defect, options_,
-      limited ? "; the joint limits bound every node: a limit that cuts the collocated geodesic "
-                "leaves the square defect system without a solution inside them"
-              : nullptr,
-      msg);
-  if (result.status != SolveStatus::kConverged && result.status != SolveStatus::kInvalidInput &&
-      nlp.singular_evaluations() > 0) {
-    result.status = SolveStatus::kSingularMetric;
-    msg << "; the metric was singular (or a value not finite) at q = ("
-        << nlp.singular_q().transpose() << ")";
-  }
-  const std::vector<double>& x = tnlp->solution();
-  const int s = 2 * n;
+  ipopt.report_status(
+      "; the joint limits bound every node: a limit that cuts the collocated geodesic leaves the "
+      "square defect system without a solution inside them",
+      result, msg);
+  CollocationTranscription& nlp = ipopt.nlp();
+  collocation_support::report_failed_evaluations(
+      nlp.singular_evaluations(), nlp.singular_q(), SolveStatus::kSingularMetric,
+      "; the metric was singular (or a value not finite)", result, msg);
+  const std::vector<double>& x = ipopt.tnlp().solution();
+  const bool solved = ipopt.tnlp().have_solution();
   double speed_drift = 0.0;
-  if (result.status == SolveStatus::kConverged && tnlp->have_solution()) {
-    // The speed invariant at the nodes, relative to the start's.
-    double s0 = 0.0;
-    for (int k = 0; k < options_.nodes; ++k) {
-      const Eigen::Map<const Eigen::VectorXd> q(x.data() + s * k, n), v(x.data() + s * k + n, n);
-      const double speed = problem.metric->speed(q, v);
-      if (k == 0) s0 = speed;
-      speed_drift = std::max(speed_drift, relative_speed_change(speed, s0));
-    }
+  if (result.status == SolveStatus::kConverged && solved) {
+    speed_drift = nodal_speed_drift(*problem.metric, nlp, x);
     if (!(speed_drift <= options_.speed_tol)) {
       result.status = SolveStatus::kInaccurate;
       msg << ", but the speed q̇ᵀGq̇ varies by " << speed_drift
@@ -577,44 +419,10 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
              "metric's singular set)";
     }
   }
-  result.message = msg.str();
-
-  if (tnlp->have_solution()) {
-    result.initial_velocity = Eigen::Map<const Eigen::VectorXd>(x.data() + n, n);
-    result.boundary_error =
-        (Eigen::Map<const Eigen::VectorXd>(x.data() + s * (options_.nodes - 1), n) - problem.q_goal)
-            .cwiseAbs()
-            .maxCoeff();
-  } else {
-    result.boundary_error = std::numeric_limits<double>::infinity();
-  }
-  result.rhs_evaluations = nlp.metric_evaluations();
-  result.statistics = {
-      {"nodes", options_.nodes},
-      {"variables", nlp.variables()},
-      {"constraints", nlp.constraints()},
-      {"jacobian_nonzeros", nlp.jacobian_nonzeros()},
-      {"hessian_nonzeros", nlp.hessian_nonzeros()},
-      {"max_defect", max_defect},
-      {"objective", tnlp->objective},
-      {"ipopt_iterations", result.iterations},
-      {"ipopt_status", static_cast<double>(ipopt_status)},
-      {"constraint_evaluations", static_cast<double>(tnlp->constraint_evaluations)},
-      {"jacobian_evaluations", static_cast<double>(tnlp->jacobian_evaluations)},
-      {"hessian_evaluations", static_cast<double>(tnlp->hessian_evaluations)},
-      {"singular_evaluations", static_cast<double>(nlp.singular_evaluations())},
-      {"speed_drift", speed_drift},
-  };
-  result.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-
-  if (!problem.t_samples.empty()) {
-    if (std::isfinite(max_defect)) {
-      sample(nlp, x, problem.t_samples, result.trajectory);
-    } else {
-      result.message += "; the trajectory could not be sampled (no finite nodal solution)";
-    }
-  }
+  if (solved) result.initial_velocity = Eigen::Map<const Eigen::VectorXd>(x.data() + n, n);
+  ipopt.finish(ipopt.tnlp().objective, speed_drift,
+               {{"singular_evaluations", static_cast<double>(nlp.singular_evaluations())}},
+               msg.str(), sample, result);
   return result;
 }
 

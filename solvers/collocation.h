@@ -70,6 +70,10 @@ struct CollocationOptions {
 /// After the first call of evaluate() and hessian(), none of the methods allocates.
 class CollocationTranscription {
  public:
+  /// The objective is zero (see Collocation), and hessian() evaluates at its own x
+  /// (collocation_support::TranscriptionTnlp).
+  static constexpr bool kHasObjective = false;
+
   /// `metric` must outlive the transcription; nodes >= 3.
   CollocationTranscription(const Metric& metric, int nodes, CollocationScheme scheme);
 
@@ -82,6 +86,12 @@ class CollocationTranscription {
   int jacobian_nonzeros() const { return (nodes_ - 1) * 2 * n_ * 4 * n_; }
   /// The lower triangle of the block-tridiagonal Lagrangian Hessian (2n × 2n blocks).
   int hessian_nonzeros() const;
+  /// Where x_k (q_k, then v_k) starts in x.
+  int node_offset(int k) const { return 2 * n_ * k; }
+
+  /// The initial guess: the joint line q_k = q_start + t_k (q_goal − q_start), v_k = q_goal −
+  /// q_start, the ends exact.
+  void initial_guess(VecIn q_start, VecIn q_goal, double* x) const;
 
   /// Evaluates f, ∂f/∂x at every node (and midpoint) of `x`, for defects() and jacobian().
   /// False when the metric is singular at an evaluated point (then singular_q() is that q) or
@@ -145,7 +155,10 @@ class CollocationTranscription {
   Eigen::VectorXd singular_q_;
 };
 
-/// Direct transcription of the geodesic BVP, solved with Ipopt (TNLP interface).
+/// Direct transcription of the geodesic BVP, solved with Ipopt (TNLP interface). A problem with
+/// BvpProblem::no_slip set is the sub-Riemannian one, which solve() hands, with the same options,
+/// to solve_no_slip (solvers/no_slip_collocation.h); the rest of this comment is about the
+/// Riemannian problem.
 ///
 /// q_0 = q_start and q_{N−1} = q_goal are fixed by equal bounds (Ipopt removes them), so the
 /// system is square: 2n (N − 1) unknowns and as many defects. The objective is zero. With a
@@ -187,8 +200,9 @@ class Collocation final : public BvpSolver {
   BvpResult solve(const BvpProblem& problem) override;
 
  private:
-  struct IpoptState;  // the Ipopt application, made on the first solve and kept: its set-up
-                      // (option registration) costs more than a small solve
+  struct IpoptState;  // the Ipopt applications, one per problem kind (Riemannian, no-slip),
+                      // each made on its kind's first solve and kept: its set-up (option
+                      // registration) costs more than a small solve
   CollocationOptions options_;
   std::unique_ptr<IpoptState> ipopt_;
 };

@@ -125,6 +125,16 @@ SolveStatus solve_status(Ipopt::ApplicationReturnStatus status, bool timed_out, 
   }
 }
 
+void report_failed_evaluations(long failures, const Eigen::VectorXd& q, SolveStatus status,
+                               const char* what, BvpResult& result, std::ostream& msg) {
+  if (result.status == SolveStatus::kConverged || result.status == SolveStatus::kInvalidInput ||
+      failures <= 0) {
+    return;
+  }
+  result.status = status;
+  msg << what << " at q = (" << q.transpose() << ")";
+}
+
 Hermite::Hermite(double s, double h) {
   const double s2 = s * s, s3 = s2 * s;
   p[0] = 2 * s3 - 3 * s2 + 1;

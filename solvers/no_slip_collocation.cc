@@ -9,7 +9,6 @@
 #include <string>
 
 #include "IpIpoptApplication.hpp"
-#include "IpTNLP.hpp"
 #include "solvers/collocation_support.h"
 
 namespace geo {
@@ -422,168 +421,9 @@ void NoSlipTranscription::hessian_structure(int* rows, int* cols) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The Ipopt problem
+// The solve
 
 namespace {
-
-/// The transcription as Ipopt's TNLP.
-class NoSlipTnlp final : public Ipopt::TNLP {
- public:
-  using Index = Ipopt::Index;
-  using Number = Ipopt::Number;
-
-  NoSlipTnlp(const BvpProblem& problem, const CollocationOptions& options,
-             std::chrono::steady_clock::time_point deadline)
-      : problem_(problem),
-        monitor_(problem, deadline),
-        nlp_(*problem.metric, *problem.no_slip, options.nodes, options.scheme),
-        g_(static_cast<size_t>(nlp_.constraints())),
-        solution_(static_cast<size_t>(nlp_.variables())) {}
-
-  NoSlipTranscription& nlp() { return nlp_; }
-  const std::vector<double>& solution() const { return solution_; }
-  bool have_solution() const { return have_solution_; }
-  int iterations() const { return monitor_.iterations(); }
-  bool timed_out() const { return monitor_.timed_out(); }
-  double objective = 0.0;
-  long objective_evaluations = 0, gradient_evaluations = 0, constraint_evaluations = 0,
-       jacobian_evaluations = 0, hessian_evaluations = 0;
-
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
-    n = nlp_.variables();
-    m = nlp_.constraints();
-    nnz_jac_g = nlp_.jacobian_nonzeros();
-    nnz_h_lag = nlp_.hessian_nonzeros();
-    index_style = C_STYLE;
-    return true;
-  }
-
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
-                       Number* g_u) override {
-    constexpr double kInf = 2e19;  // beyond Ipopt's nlp_{lower,upper}_bound_inf: no bound
-    const int dof = nlp_.dof(), last = nlp_.nodes() - 1;
-    std::fill(x_l, x_l + n, -kInf);
-    std::fill(x_u, x_u + n, kInf);
-    const bool limited = problem_.lower.size() == dof;
-    for (int k = 1; k < last && limited; ++k) {
-      for (int i = 0; i < dof; ++i) {
-        x_l[nlp_.node_offset(k) + i] = problem_.lower[i];
-        x_u[nlp_.node_offset(k) + i] = problem_.upper[i];
-      }
-    }
-    for (int i = 0; i < dof; ++i) {
-      x_l[i] = x_u[i] = problem_.q_start[i];
-      x_l[nlp_.node_offset(last) + i] = x_u[nlp_.node_offset(last) + i] = problem_.q_goal[i];
-    }
-    std::fill(g_l, g_l + m, 0.0);
-    std::fill(g_u, g_u + m, 0.0);
-    return true;
-  }
-
-  bool get_starting_point(Index /*n*/, bool init_x, Number* x, bool init_z, Number* /*z_L*/,
-                          Number* /*z_U*/, Index /*m*/, bool init_lambda,
-                          Number* /*lambda*/) override {
-    if (!init_x || init_z || init_lambda) return false;
-    nlp_.initial_guess(problem_.q_start, problem_.q_goal, x);
-    return true;
-  }
-
-  bool eval_f(Index /*n*/, const Number* x, bool new_x, Number& obj_value) override {
-    ++objective_evaluations;
-    if (!update(x, new_x)) return false;
-    obj_value = nlp_.objective();
-    return true;
-  }
-
-  bool eval_grad_f(Index /*n*/, const Number* x, bool new_x, Number* grad_f) override {
-    ++gradient_evaluations;
-    if (!update(x, new_x)) return false;
-    nlp_.gradient(grad_f);
-    return true;
-  }
-
-  bool eval_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Number* g) override {
-    ++constraint_evaluations;
-    if (!update(x, new_x)) return false;
-    nlp_.defects(g);
-    return true;
-  }
-
-  bool eval_jac_g(Index /*n*/, const Number* x, bool new_x, Index /*m*/, Index /*nele_jac*/,
-                  Index* iRow, Index* jCol, Number* values) override {
-    if (values == nullptr) {
-      nlp_.jacobian_structure(iRow, jCol);
-      return true;
-    }
-    ++jacobian_evaluations;
-    if (!update(x, new_x)) return false;
-    nlp_.jacobian(values);
-    return true;
-  }
-
-  bool eval_h(Index /*n*/, const Number* x, bool new_x, Number obj_factor, Index /*m*/,
-              const Number* lambda, bool /*new_lambda*/, Index /*nele_hess*/, Index* iRow,
-              Index* jCol, Number* values) override {
-    if (values == nullptr) {
-      nlp_.hessian_structure(iRow, jCol);
-      return true;
-    }
-    ++hessian_evaluations;
-    if (!update(x, new_x)) return false;
-    return nlp_.hessian(obj_factor, lambda, values);
-  }
-
-  void finalize_solution(Ipopt::SolverReturn /*status*/, Index n, const Number* x,
-                         const Number* /*z_L*/, const Number* /*z_U*/, Index /*m*/,
-                         const Number* /*g*/, const Number* /*lambda*/, Number obj_value,
-                         const Ipopt::IpoptData* /*ip_data*/,
-                         Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
-    std::copy(x, x + n, solution_.begin());
-    objective = obj_value;
-    have_solution_ = true;
-  }
-
-  bool intermediate_callback(Ipopt::AlgorithmMode /*mode*/, Index iter, Number /*obj_value*/,
-                             Number inf_pr, Number /*inf_du*/, Number /*mu*/, Number /*d_norm*/,
-                             Number /*regularization_size*/, Number /*alpha_du*/,
-                             Number /*alpha_pr*/, Index /*ls_trials*/,
-                             const Ipopt::IpoptData* /*ip_data*/,
-                             Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
-    return monitor_.after_iteration(iter, inf_pr);
-  }
-
-  /// max |d| at the solution, by a fresh evaluation (which the sampling then reads); infinity
-  /// when it fails.
-  double max_defect() {
-    evaluated_ = false;
-    if (!have_solution_ || !nlp_.evaluate(solution_.data())) {
-      return std::numeric_limits<double>::infinity();
-    }
-    nlp_.defects(g_.data());
-    double worst = 0.0;
-    for (double d : g_) worst = std::max(worst, std::abs(d));
-    return worst;
-  }
-
- private:
-  /// Ipopt evaluates f, g and their derivatives at the same x: one pass of the metric serves
-  /// them all.
-  bool update(const Number* x, bool new_x) {
-    if (new_x || !evaluated_) {
-      evaluated_ = false;
-      evaluation_ok_ = nlp_.evaluate(x);
-      evaluated_ = true;
-    }
-    return evaluation_ok_;
-  }
-
-  const BvpProblem& problem_;
-  collocation_support::IterationMonitor monitor_;
-  NoSlipTranscription nlp_;
-  std::vector<double> g_, solution_;
-  bool evaluated_ = false, evaluation_ok_ = false, have_solution_ = false;
-};
 
 /// The scheme's interpolant of the solution x at `t` (see solve_no_slip), from the node
 /// velocities of the last evaluate() of `nlp` at x.
@@ -643,43 +483,26 @@ void sample(const NoSlipTranscription& nlp, const std::vector<double>& x,
 
 }  // namespace
 
-// ---------------------------------------------------------------------------------------------
-// The solve
-
 BvpResult solve_no_slip(const BvpProblem& problem, const CollocationOptions& options,
                         Ipopt::IpoptApplication& app,
                         std::chrono::steady_clock::time_point started) {
   BvpResult result;
-  const int n = problem.metric->dimension();
   // Ipopt relaxes every bound by bound_relax_factor (1e-8 relative) and projects the solution
   // back onto the original bounds at the end: where a joint limit is active that moves a node
   // by up to 1e-8 and breaks its defects by as much, above tol. Limits are routinely active
   // here (unlike the Riemannian square system, which a limit can only make infeasible).
   app.Options()->SetNumericValue("bound_relax_factor", 0.0);
-  Ipopt::SmartPtr<NoSlipTnlp> tnlp =
-      new NoSlipTnlp(problem, options, collocation_support::deadline(started, options.max_time_s));
-  const Ipopt::ApplicationReturnStatus ipopt_status = app.OptimizeTNLP(tnlp);
-  NoSlipTranscription& nlp = tnlp->nlp();
-  const double max_defect = tnlp->max_defect();  // also evaluates the jets at the solution
-  result.iterations = tnlp->iterations();
-
+  collocation_support::IpoptSolve<NoSlipTranscription> ipopt(app, problem, options, started,
+                                                             *problem.metric, *problem.no_slip,
+                                                             options.nodes, options.scheme);
   std::ostringstream msg;
-  msg << "Ipopt: " << collocation_support::status_name(ipopt_status) << " after "
-      << result.iterations << " iteration" << (result.iterations == 1 ? "" : "s") << ", max defect "
-      << max_defect;
-  const bool limited = problem.lower.size() == n;
-  result.status = collocation_support::solve_status(
-      ipopt_status, tnlp->timed_out(), max_defect, options,
-      limited ? "; the joint limits bound every node: no no-slip motion inside them was found"
-              : nullptr,
-      msg);
-  if (result.status != SolveStatus::kConverged && result.status != SolveStatus::kInvalidInput &&
-      nlp.nonfinite_evaluations() > 0) {
-    result.status = SolveStatus::kIntegrationFailed;
-    msg << "; a value of the metric was not finite at q = (" << nlp.nonfinite_q().transpose()
-        << ")";
-  }
-  const bool evaluated = std::isfinite(max_defect);
+  ipopt.report_status(
+      "; the joint limits bound every node: no no-slip motion inside them was found", result, msg);
+  NoSlipTranscription& nlp = ipopt.nlp();
+  collocation_support::report_failed_evaluations(
+      nlp.nonfinite_evaluations(), nlp.nonfinite_q(), SolveStatus::kIntegrationFailed,
+      "; a value of the metric was not finite", result, msg);
+  const bool evaluated = std::isfinite(ipopt.max_defect());
   // The speed q̇ᵀGq̇, constant along a normal extremal, at the nodes relative to the start's.
   double speed_drift = 0.0;
   for (int k = 0; evaluated && k < options.nodes; ++k) {
@@ -696,49 +519,16 @@ BvpResult solve_no_slip(const BvpProblem& problem, const CollocationOptions& opt
         << " (relative) over the nodes, above speed_tol " << options.speed_tol
         << ": the grid does not resolve this motion (more nodes)";
   }
-  result.message = msg.str();
+  if (evaluated) result.initial_velocity = nlp.node_velocity(0);
 
-  const std::vector<double>& x = tnlp->solution();
-  if (tnlp->have_solution()) {
-    const int last = nlp.node_offset(options.nodes - 1);
-    result.boundary_error = (Eigen::Map<const Eigen::VectorXd>(x.data() + last, n) - problem.q_goal)
-                                .cwiseAbs()
-                                .maxCoeff();
-    if (evaluated) result.initial_velocity = nlp.node_velocity(0);
-  } else {
-    result.boundary_error = std::numeric_limits<double>::infinity();
-  }
-  result.rhs_evaluations = nlp.metric_evaluations();
-  const double energy = evaluated ? nlp.objective() : tnlp->objective;
-  result.statistics = {
-      {"nodes", options.nodes},
-      {"variables", nlp.variables()},
-      {"constraints", nlp.constraints()},
-      {"jacobian_nonzeros", nlp.jacobian_nonzeros()},
-      {"hessian_nonzeros", nlp.hessian_nonzeros()},
-      {"max_defect", max_defect},
-      {"objective", energy},
-      {"energy", energy},
-      {"ipopt_iterations", result.iterations},
-      {"ipopt_status", static_cast<double>(ipopt_status)},
-      {"objective_evaluations", static_cast<double>(tnlp->objective_evaluations)},
-      {"gradient_evaluations", static_cast<double>(tnlp->gradient_evaluations)},
-      {"constraint_evaluations", static_cast<double>(tnlp->constraint_evaluations)},
-      {"jacobian_evaluations", static_cast<double>(tnlp->jacobian_evaluations)},
-      {"hessian_evaluations", static_cast<double>(tnlp->hessian_evaluations)},
-      {"nonfinite_evaluations", static_cast<double>(nlp.nonfinite_evaluations())},
-      {"speed_drift", speed_drift},
-  };
-  result.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-
-  if (!problem.t_samples.empty()) {
-    if (evaluated) {
-      sample(nlp, x, problem.t_samples, result.trajectory);
-    } else {
-      result.message += "; the trajectory could not be sampled (no finite nodal solution)";
-    }
-  }
+  const auto& tnlp = ipopt.tnlp();
+  const double energy = evaluated ? nlp.objective() : tnlp.objective;
+  ipopt.finish(energy, speed_drift,
+               {{"energy", energy},
+                {"objective_evaluations", static_cast<double>(tnlp.objective_evaluations)},
+                {"gradient_evaluations", static_cast<double>(tnlp.gradient_evaluations)},
+                {"nonfinite_evaluations", static_cast<double>(nlp.nonfinite_evaluations())}},
+               msg.str(), sample, result);
   return result;
 }
 

@@ -66,6 +66,10 @@ namespace geo {
 /// After the first call of evaluate() and hessian(), none of the methods allocates.
 class NoSlipTranscription {
  public:
+  /// objective(), gradient() and hessian() read the last evaluate()
+  /// (collocation_support::TranscriptionTnlp).
+  static constexpr bool kHasObjective = true;
+
   /// `metric` (with has_forced_acceleration()) and `drive` (three distinct coordinates of the
   /// metric's) must outlive the transcription; nodes >= 3. Throws std::invalid_argument
   /// otherwise.

@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "metrics/christoffel.h"
+#include "solvers/no_slip_flow.h"
 
 namespace geo {
 
@@ -410,6 +411,12 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   const auto finish = [&](SolveStatus status, std::string message) {
     result.status = status;
     result.initial_velocity = system.initial_velocity(z);
+    if (auto* no_slip = dynamic_cast<NoSlipFlow*>(&system.flow())) {
+      Eigen::VectorXd x0(2 * n);
+      x0.head(n) = problem.q_start;
+      x0.tail(n) = z.head(n);
+      result.initial_costate = no_slip->costate(x0);
+    }
     result.message = std::move(message);
     result.rhs_evaluations = system.rhs_evaluations;
     result.statistics = {

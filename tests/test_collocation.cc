@@ -14,6 +14,7 @@
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
+#include "collocation_test_support.h"
 #include "core/params.h"
 #include "solvers/collocation.h"
 #include "test_support.h"
@@ -21,10 +22,13 @@
 namespace geo {
 namespace {
 
+using tests::collocation_options;
+using tests::dense_jacobian;
 using tests::kP1;
 using tests::kP2;
 using tests::PaperCase;
 using tests::record;
+using tests::uniform_times;
 
 /// q(t) = IK(P1 + t (P2 − P1)) and q̇(t) = J⁻¹ (P2 − P1), elbow up.
 struct StraightLine {
@@ -36,19 +40,6 @@ struct StraightLine {
     return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
   }
 };
-
-std::vector<double> uniform_times(int count) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
-  return t;
-}
-
-CollocationOptions options(int nodes, CollocationScheme scheme) {
-  CollocationOptions o;
-  o.nodes = nodes;
-  o.scheme = scheme;
-  return o;
-}
 
 BvpResult solve_paper(const PaperCase& c, const CollocationOptions& o,
                       std::vector<double> t_samples, Eigen::VectorXd lower = {},
@@ -64,7 +55,7 @@ BvpResult solve_paper(const PaperCase& c, const CollocationOptions& o,
 /// max_k |q_k − q(t_k)| over the nodes, read from a solve sampled at exactly the node times.
 double nodal_error(const PaperCase& c, int nodes, CollocationScheme scheme) {
   const StraightLine line{c};
-  CollocationOptions o = options(nodes, scheme);
+  CollocationOptions o = collocation_options(nodes, scheme);
   o.tol = 1e-13;  // well below the discretisation errors measured
   const BvpResult r = solve_paper(c, o, uniform_times(nodes));
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
@@ -96,32 +87,10 @@ Eigen::VectorXd defects(CollocationTranscription& nlp, const Eigen::VectorXd& x)
   return g;
 }
 
-Eigen::MatrixXd dense_jacobian(CollocationTranscription& nlp, const Eigen::VectorXd& x) {
-  const int nnz = nlp.jacobian_nonzeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  std::vector<double> values(static_cast<size_t>(nnz));
-  nlp.jacobian_structure(rows.data(), cols.data());
-  EXPECT_TRUE(nlp.evaluate(x.data()));
-  nlp.jacobian(values.data());
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nlp.constraints(), nlp.variables());
-  for (size_t e = 0; e < values.size(); ++e) J(rows[e], cols[e]) += values[e];
-  return J;
-}
-
 Eigen::MatrixXd dense_hessian(CollocationTranscription& nlp, const Eigen::VectorXd& x,
                               const Eigen::VectorXd& lambda) {
-  const int nnz = nlp.hessian_nonzeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  std::vector<double> values(static_cast<size_t>(nnz));
-  nlp.hessian_structure(rows.data(), cols.data());
-  EXPECT_TRUE(nlp.hessian(x.data(), lambda.data(), values.data()));
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nlp.variables(), nlp.variables());
-  for (size_t e = 0; e < values.size(); ++e) {
-    EXPECT_GE(rows[e], cols[e]) << "lower triangle only";
-    H(rows[e], cols[e]) += values[e];
-    if (rows[e] != cols[e]) H(cols[e], rows[e]) += values[e];
-  }
-  return H;
+  return tests::dense_hessian(
+      nlp, [&](double* values) { return nlp.hessian(x.data(), lambda.data(), values); });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -156,8 +125,7 @@ TEST_P(Transcription, JacobianMatchesCentralDifferences) {
 }
 
 TEST_P(Transcription, HessianMatchesSecondDifferencesOfTheLagrangian) {
-  // wᵀ H u against the polarised second difference of L(x) = λᵀ d(x), step ε^(1/4): truncation
-  // and round-off are both ~ε^(1/2) relative, independent of the Jacobian code.
+  // wᵀ H u against the polarised second difference of L(x) = λᵀ d(x).
   const PaperCase c;
   std::mt19937 rng(8);
   constexpr int kNodes = 4;
@@ -167,19 +135,7 @@ TEST_P(Transcription, HessianMatchesSecondDifferencesOfTheLagrangian) {
   for (int i = 0; i < lambda.size(); ++i) lambda[i] = tests::uniform(rng, -1.0, 1.0);
   const Eigen::MatrixXd H = dense_hessian(nlp, x, lambda);
   const auto L = [&](const Eigen::VectorXd& y) { return lambda.dot(defects(nlp, y)); };
-  const double h = std::pow(tests::kEps, 0.25);
-  double worst = 0.0;
-  for (int trial = 0; trial < 20; ++trial) {
-    Eigen::VectorXd u(nlp.variables()), w(nlp.variables());
-    for (int i = 0; i < u.size(); ++i) {
-      u[i] = tests::uniform(rng, -1.0, 1.0);
-      w[i] = tests::uniform(rng, -1.0, 1.0);
-    }
-    const double fd = (L(x + h * u + h * w) - L(x + h * u - h * w) - L(x - h * u + h * w) +
-                       L(x - h * u - h * w)) /
-                      (4.0 * h * h);
-    worst = std::max(worst, std::abs(fd - w.dot(H * u)) / (1.0 + std::abs(fd)));
-  }
+  const double worst = tests::worst_hessian_error(L, H, x, rng);
   record("worst_hessian_error", worst);
   EXPECT_LE(worst, 1e-5);
   // Zero multipliers give exactly zero (the square solve's case).
@@ -190,11 +146,7 @@ TEST_P(Transcription, HessianMatchesSecondDifferencesOfTheLagrangian) {
 INSTANTIATE_TEST_SUITE_P(Schemes, Transcription,
                          ::testing::Values(CollocationScheme::kHermiteSimpson,
                                            CollocationScheme::kTrapezoidal),
-                         [](const auto& info) {
-                           return info.param == CollocationScheme::kHermiteSimpson
-                                      ? "HermiteSimpson"
-                                      : "Trapezoidal";
-                         });
+                         [](const auto& info) { return tests::scheme_name(info.param); });
 
 // ---------------------------------------------------------------------------------------------
 // The paper's geodesic
@@ -239,12 +191,7 @@ TEST(PaperCollocation, ObservedOrdersAreFourAndTwo) {
     // h = 1/4, 1/8, 1/16, 1/32: the error ratio of successive halvings is 2^order.
     std::vector<double> errors;
     for (int nodes : {5, 9, 17, 33}) errors.push_back(nodal_error(c, nodes, scheme));
-    for (size_t i = 0; i + 1 < errors.size(); ++i) {
-      const double observed = std::log2(errors[i] / errors[i + 1]);
-      record(std::string(name) + "_order_" + std::to_string(i), observed);
-      EXPECT_GT(observed, order - 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
-      EXPECT_LT(observed, order + 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
-    }
+    tests::expect_observed_orders(errors, order, name);
   }
 }
 
@@ -266,10 +213,10 @@ TEST(PaperCollocation, FourteenHermiteSimpsonNodesReachOneInHundredMillion) {
   // (6.9e-9); between nodes the cubic Hermite of q adds its own O(h⁴) error.
   const PaperCase c;
   const std::vector<double> t = uniform_times(201);
-  const double at13 =
-      worst_sampled_q_error(c, solve_paper(c, options(13, CollocationScheme::kHermiteSimpson), t));
-  const double at14 =
-      worst_sampled_q_error(c, solve_paper(c, options(14, CollocationScheme::kHermiteSimpson), t));
+  const double at13 = worst_sampled_q_error(
+      c, solve_paper(c, collocation_options(13, CollocationScheme::kHermiteSimpson), t));
+  const double at14 = worst_sampled_q_error(
+      c, solve_paper(c, collocation_options(14, CollocationScheme::kHermiteSimpson), t));
   record("error_13_nodes", at13);
   record("error_14_nodes", at14);
   EXPECT_GT(at13, 1e-8);
@@ -326,7 +273,7 @@ TEST(CollocationLimits, InactiveLimitsLeaveTheSolutionUnchanged) {
   const auto q = [&](double t) { return c.ik(kPa + t * (kPb - kPa), "up"); };
   const double peak = q(0.5)[2];
   ASSERT_GT(peak, q(0.0)[2] + 0.05);
-  CollocationOptions o = options(20, CollocationScheme::kHermiteSimpson);
+  CollocationOptions o = collocation_options(20, CollocationScheme::kHermiteSimpson);
   const BvpProblem free_problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
   BvpProblem limited = free_problem;
   limited.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
@@ -350,7 +297,8 @@ TEST(CollocationLimits, LimitCuttingTheGeodesicIsInfeasible) {
   BvpProblem problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
   problem.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
   problem.upper = Eigen::Vector3d(3.0, 3.0, cap);
-  const BvpResult r = Collocation(options(20, CollocationScheme::kHermiteSimpson)).solve(problem);
+  const BvpResult r =
+      Collocation(collocation_options(20, CollocationScheme::kHermiteSimpson)).solve(problem);
   EXPECT_EQ(r.status, SolveStatus::kStalled) << r.message;
   EXPECT_NE(r.message.find("Infeasible_Problem_Detected"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("joint limits"), std::string::npos) << r.message;
@@ -379,9 +327,7 @@ TEST(CollocationStatus, IterationCapIsReported) {
   CollocationOptions o;
   o.max_iterations = 1;
   const BvpResult r = solve_paper(c, o, uniform_times(11));
-  EXPECT_EQ(r.status, SolveStatus::kMaxIterations);
-  EXPECT_EQ(r.iterations, 1);
-  EXPECT_NE(r.message.find("Maximum_Iterations_Exceeded"), std::string::npos) << r.message;
+  tests::expect_iteration_cap(r);
   EXPECT_NE(r.message.find("max defect"), std::string::npos) << r.message;
   EXPECT_GT(r.statistics.at("max_defect"), 1e-10);
 }
@@ -391,11 +337,7 @@ TEST(CollocationStatus, TimeLimitIsReported) {
   const PaperCase c;
   CollocationOptions o;
   o.max_time_s = 1e-9;
-  const BvpResult r = solve_paper(c, o, {});
-  EXPECT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
-  const bool named = r.message.find("Maximum_CpuTime_Exceeded") != std::string::npos ||
-                     r.message.find("max_time_s") != std::string::npos;
-  EXPECT_TRUE(named) << r.message;
+  tests::expect_time_limit(solve_paper(c, o, {}));
 }
 
 TEST(CollocationStatus, StartOnSingularSetIsReported) {

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <pinocchio/multibody/model.hpp>
 
+#include "collocation_test_support.h"
 #include "metrics/inertial.h"
 #include "robots/drive_base.h"
 #include "robots/multibody.h"
@@ -34,7 +35,10 @@
 namespace geo {
 namespace {
 
+using tests::collocation_options;
+using tests::dense_jacobian;
 using tests::record;
+using tests::uniform_times;
 
 constexpr double kMass = 20.0;       // platform mass m (kg)
 constexpr double kYawInertia = 1.5;  // platform yaw inertia I (kg m²)
@@ -85,19 +89,6 @@ MobileCase make_case(int arm_links, double heading_offset = 0.0) {
   c.metric =
       std::make_unique<InertialMetric>(*c.robot, InertialMetric::Kind::kKineticEnergy, 0, 0.0, 0.0);
   return c;
-}
-
-std::vector<double> uniform_times(int count) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
-  return t;
-}
-
-CollocationOptions options(int nodes, CollocationScheme scheme) {
-  CollocationOptions o;
-  o.nodes = nodes;
-  o.scheme = scheme;
-  return o;
 }
 
 BvpResult solve(const MobileCase& c, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal,
@@ -156,35 +147,11 @@ Evaluation evaluate(NoSlipTranscription& nlp, const Eigen::VectorXd& x) {
   return e;
 }
 
-Eigen::MatrixXd dense_jacobian(NoSlipTranscription& nlp, const Eigen::VectorXd& x) {
-  const int nnz = nlp.jacobian_nonzeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  std::vector<double> values(static_cast<size_t>(nnz));
-  nlp.jacobian_structure(rows.data(), cols.data());
-  EXPECT_TRUE(nlp.evaluate(x.data()));
-  nlp.jacobian(values.data());
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nlp.constraints(), nlp.variables());
-  for (size_t e = 0; e < values.size(); ++e) J(rows[e], cols[e]) += values[e];
-  return J;
-}
-
 Eigen::MatrixXd dense_hessian(NoSlipTranscription& nlp, const Eigen::VectorXd& x, double sigma,
                               const Eigen::VectorXd& lambda) {
-  const int nnz = nlp.hessian_nonzeros();
-  std::vector<int> rows(static_cast<size_t>(nnz)), cols(static_cast<size_t>(nnz));
-  std::vector<double> values(static_cast<size_t>(nnz));
-  nlp.hessian_structure(rows.data(), cols.data());
   EXPECT_TRUE(nlp.evaluate(x.data()));
-  EXPECT_TRUE(nlp.hessian(sigma, lambda.data(), values.data()));
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nlp.variables(), nlp.variables());
-  Eigen::MatrixXi seen = Eigen::MatrixXi::Zero(nlp.variables(), nlp.variables());
-  for (size_t e = 0; e < values.size(); ++e) {
-    EXPECT_GE(rows[e], cols[e]) << "lower triangle only";
-    EXPECT_EQ(seen(rows[e], cols[e])++, 0) << "entry (" << rows[e] << ", " << cols[e] << ") twice";
-    H(rows[e], cols[e]) += values[e];
-    if (rows[e] != cols[e]) H(cols[e], rows[e]) += values[e];
-  }
-  return H;
+  return tests::dense_hessian(
+      nlp, [&](double* values) { return nlp.hessian(sigma, lambda.data(), values); });
 }
 
 class NoSlipTranscriptionTest : public ::testing::TestWithParam<CollocationScheme> {};
@@ -235,8 +202,7 @@ TEST_P(NoSlipTranscriptionTest, JacobianAndGradientMatchCentralDifferences) {
 }
 
 TEST_P(NoSlipTranscriptionTest, HessianMatchesSecondDifferencesOfTheLagrangian) {
-  // wᵀ H u against the polarised second difference of σ E(x) + λᵀ d(x), step ε^(1/4):
-  // truncation and round-off are both ~ε^(1/2) relative, independent of the derivative code.
+  // wᵀ H u against the polarised second difference of σ E(x) + λᵀ d(x).
   const MobileCase c = make_case(2);
   std::mt19937 rng(12);
   NoSlipTranscription nlp(*c.metric, *c.drive, 4, GetParam());
@@ -249,19 +215,7 @@ TEST_P(NoSlipTranscriptionTest, HessianMatchesSecondDifferencesOfTheLagrangian) 
     const Evaluation e = evaluate(nlp, y);
     return sigma * e.E + lambda.dot(e.d);
   };
-  const double h = std::pow(tests::kEps, 0.25);
-  double worst = 0.0;
-  for (int trial = 0; trial < 20; ++trial) {
-    Eigen::VectorXd u(nlp.variables()), w(nlp.variables());
-    for (int i = 0; i < u.size(); ++i) {
-      u[i] = tests::uniform(rng, -1.0, 1.0);
-      w[i] = tests::uniform(rng, -1.0, 1.0);
-    }
-    const double fd = (L(x + h * u + h * w) - L(x + h * u - h * w) - L(x - h * u + h * w) +
-                       L(x - h * u - h * w)) /
-                      (4.0 * h * h);
-    worst = std::max(worst, std::abs(fd - w.dot(H * u)) / (1.0 + std::abs(fd)));
-  }
+  const double worst = tests::worst_hessian_error(L, H, x, rng);
   record("worst_hessian_error", worst);
   EXPECT_LE(worst, 1e-5);
   // No objective and no multipliers: exactly zero.
@@ -272,11 +226,7 @@ TEST_P(NoSlipTranscriptionTest, HessianMatchesSecondDifferencesOfTheLagrangian) 
 INSTANTIATE_TEST_SUITE_P(Schemes, NoSlipTranscriptionTest,
                          ::testing::Values(CollocationScheme::kHermiteSimpson,
                                            CollocationScheme::kTrapezoidal),
-                         [](const auto& info) {
-                           return info.param == CollocationScheme::kHermiteSimpson
-                                      ? "HermiteSimpson"
-                                      : "Trapezoidal";
-                         });
+                         [](const auto& info) { return tests::scheme_name(info.param); });
 
 // ---------------------------------------------------------------------------------------------
 // Closed forms of the bare platform, G = diag(m, m, I)
@@ -295,7 +245,7 @@ TEST_P(BarePlatform, StraightDriveIsTheJointLineWithEnergyML2) {
   const Eigen::Vector3d q1 = q0 + Eigen::Vector3d(L * std::cos(psi + heading_offset),
                                                   L * std::sin(psi + heading_offset), 0.0);
   const std::vector<double> t = uniform_times(41);
-  const BvpResult r = solve(c, q0, q1, options(100, scheme), t);
+  const BvpResult r = solve(c, q0, q1, collocation_options(100, scheme), t);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_EQ(r.boundary_error, 0.0);
   EXPECT_NEAR(r.statistics.at("energy"), kMass * L * L, 1e-12 * kMass * L * L);
@@ -314,7 +264,7 @@ TEST_P(BarePlatform, TurnInPlaceHasEnergyIDeltaPhi2) {
   const MobileCase c = make_case(0, heading_offset);
   const double dphi = 1.3;
   const Eigen::Vector3d q0(0.4, -0.2, 0.3), q1(0.4, -0.2, 0.3 + dphi);
-  const BvpResult r = solve(c, q0, q1, options(100, scheme), uniform_times(41));
+  const BvpResult r = solve(c, q0, q1, collocation_options(100, scheme), uniform_times(41));
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_NEAR(r.statistics.at("energy"), kYawInertia * dphi * dphi,
               1e-12 * kYawInertia * dphi * dphi);
@@ -327,10 +277,7 @@ INSTANTIATE_TEST_SUITE_P(SchemesAndHeadings, BarePlatform,
                                                               CollocationScheme::kTrapezoidal),
                                             ::testing::Values(0.0, std::numbers::pi / 2)),
                          [](const auto& info) {
-                           return std::string(std::get<0>(info.param) ==
-                                                      CollocationScheme::kHermiteSimpson
-                                                  ? "HermiteSimpson"
-                                                  : "Trapezoidal") +
+                           return tests::scheme_name(std::get<0>(info.param)) +
                                   (std::get<1>(info.param) == 0.0 ? "_AlongX" : "_PaperHeading");
                          });
 
@@ -343,8 +290,8 @@ TEST(NoSlipCollocation, SidewaysMoveManoeuvresAtMoreEnergyThanSliding) {
   const MobileCase c = make_case(0);
   const double d = 0.5;
   const Eigen::Vector3d q0(0.0, 0.0, 0.0), q1(0.0, d, 0.0);
-  const BvpResult r =
-      solve(c, q0, q1, options(100, CollocationScheme::kHermiteSimpson), uniform_times(401));
+  const BvpResult r = solve(c, q0, q1, collocation_options(100, CollocationScheme::kHermiteSimpson),
+                            uniform_times(401));
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   const double energy = r.statistics.at("energy"), sliding = kMass * d * d;
   record("energy_ratio_to_sliding", energy / sliding);
@@ -362,7 +309,8 @@ TEST(NoSlipCollocation, ConstraintHoldsAlongThePlanAndAtTheNodes) {
     const int nodes = 40;
     // At the node times, then between them.
     for (const std::vector<double>& t : {uniform_times(nodes), uniform_times(1001)}) {
-      const BvpResult r = solve(c, arm_start(n), arm_goal(n), options(nodes, scheme), t);
+      const BvpResult r =
+          solve(c, arm_start(n), arm_goal(n), collocation_options(nodes, scheme), t);
       ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
       EXPECT_LE(r.statistics.at("max_defect"), 1e-10);
       EXPECT_LE(worst_lateral_speed(*c.drive, r.trajectory), 1e-12);
@@ -395,7 +343,7 @@ TEST(NoSlipCollocation, SampledDerivativesAreThoseOfTheDrivenMotion) {
     std::sort(t.begin(), t.end());
     t.insert(t.begin(), 0.0);
     t.push_back(1.0);
-    const BvpResult r = solve(c, arm_start(n), arm_goal(n), options(nodes, scheme), t);
+    const BvpResult r = solve(c, arm_start(n), arm_goal(n), collocation_options(nodes, scheme), t);
     ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
     const Trajectory& traj = r.trajectory;
     double worst_qdd = 0.0, worst_qddd = 0.0;
@@ -423,7 +371,7 @@ TEST(NoSlipCollocation, EnergyConvergesAtTheSchemesOrders) {
   // by 2^order.
   const MobileCase c = make_case(2);
   const int n = c.dof();
-  CollocationOptions fine = options(129, CollocationScheme::kHermiteSimpson);
+  CollocationOptions fine = collocation_options(129, CollocationScheme::kHermiteSimpson);
   fine.tol = 1e-12;
   const BvpResult ref = solve(c, arm_start(n), arm_goal(n), fine);
   ASSERT_EQ(ref.status, SolveStatus::kConverged) << ref.message;
@@ -436,19 +384,14 @@ TEST(NoSlipCollocation, EnergyConvergesAtTheSchemesOrders) {
     SCOPED_TRACE(name);
     std::vector<double> errors;
     for (int nodes : grids) {
-      CollocationOptions o = options(nodes, scheme);
+      CollocationOptions o = collocation_options(nodes, scheme);
       o.tol = 1e-12;
       o.speed_tol = 1.0;  // coarse on purpose: 9 nodes leave the speed drift above 1e-3
       const BvpResult r = solve(c, arm_start(n), arm_goal(n), o);
       ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
       errors.push_back(std::abs(r.statistics.at("energy") - E));
     }
-    for (size_t i = 0; i + 1 < errors.size(); ++i) {
-      const double observed = std::log2(errors[i] / errors[i + 1]);
-      record(std::string(name) + "_order_" + std::to_string(i), observed);
-      EXPECT_GT(observed, order - 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
-      EXPECT_LT(observed, order + 0.5) << "errors " << errors[i] << " -> " << errors[i + 1];
-    }
+    tests::expect_observed_orders(errors, order, name);
   }
 }
 
@@ -460,7 +403,7 @@ TEST(NoSlipCollocation, HessianModesReachTheSameMinimum) {
   // the square of that error, their nodes to about the error over the smallest curvature.
   const MobileCase c = make_case(2);
   const int n = c.dof();
-  CollocationOptions exact = options(10, CollocationScheme::kHermiteSimpson);
+  CollocationOptions exact = collocation_options(10, CollocationScheme::kHermiteSimpson);
   exact.tol = 1e-8;
   exact.speed_tol = 1.0;  // a coarse grid, on purpose (speed is not what is compared)
   CollocationOptions lbfgs = exact;
@@ -487,23 +430,16 @@ TEST(NoSlipCollocation, HessianModesReachTheSameMinimum) {
 
 TEST(NoSlipCollocation, IterationCapIsReported) {
   const MobileCase c = make_case(0);
-  CollocationOptions o = options(30, CollocationScheme::kHermiteSimpson);
+  CollocationOptions o = collocation_options(30, CollocationScheme::kHermiteSimpson);
   o.max_iterations = 1;
-  const BvpResult r = solve(c, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.5, 0), o);
-  EXPECT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
-  EXPECT_EQ(r.iterations, 1);
-  EXPECT_NE(r.message.find("Maximum_Iterations_Exceeded"), std::string::npos) << r.message;
+  tests::expect_iteration_cap(solve(c, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.5, 0), o));
 }
 
 TEST(NoSlipCollocation, TimeLimitIsReported) {
   const MobileCase c = make_case(0);
-  CollocationOptions o = options(30, CollocationScheme::kHermiteSimpson);
+  CollocationOptions o = collocation_options(30, CollocationScheme::kHermiteSimpson);
   o.max_time_s = 1e-9;
-  const BvpResult r = solve(c, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.5, 0), o);
-  EXPECT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
-  const bool named = r.message.find("Maximum_CpuTime_Exceeded") != std::string::npos ||
-                     r.message.find("max_time_s") != std::string::npos;
-  EXPECT_TRUE(named) << r.message;
+  tests::expect_time_limit(solve(c, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.5, 0), o));
 }
 
 TEST(NoSlipCollocation, JointLimitsBoundTheNodes) {
@@ -511,7 +447,7 @@ TEST(NoSlipCollocation, JointLimitsBoundTheNodes) {
   // freely, so it takes more energy, and every node keeps within the cap.
   const MobileCase c = make_case(0);
   const Eigen::Vector3d q0(0.0, 0.0, 0.0), q1(0.0, 0.5, 0.0);
-  CollocationOptions o = options(40, CollocationScheme::kHermiteSimpson);
+  CollocationOptions o = collocation_options(40, CollocationScheme::kHermiteSimpson);
   // Not the speed check's case: the speed of a coarse grid drifts by O(h²), and where the limit
   // is active the motion is no normal extremal.
   o.speed_tol = 1.0;
@@ -536,7 +472,7 @@ TEST(NoSlipCollocation, PaperLikeMobileManipulatorAtOneHundredNodes) {
   Eigen::VectorXd q0(6), q1(6);
   q0 << 0.0, 0.0, 0.0, 0.036230, 0.509484, 0.787968;
   q1 << 0.8, 1.5, 0.6, 0.207950, 0.566151, 0.895163;
-  Collocation solver(options(100, CollocationScheme::kHermiteSimpson));
+  Collocation solver(collocation_options(100, CollocationScheme::kHermiteSimpson));
   BvpProblem problem{c.metric.get(), q0, q1, uniform_times(201)};
   problem.no_slip = c.drive;
   const BvpResult r = solver.solve(problem);
@@ -553,7 +489,7 @@ TEST(NoSlipCollocation, PaperLikeMobileManipulatorAtOneHundredNodes) {
   const BvpResult g = solver.solve(sliding);
   ASSERT_EQ(g.status, SolveStatus::kConverged) << g.message;
   const BvpResult fresh =
-      Collocation(options(100, CollocationScheme::kHermiteSimpson)).solve(sliding);
+      Collocation(collocation_options(100, CollocationScheme::kHermiteSimpson)).solve(sliding);
   EXPECT_EQ(g.iterations, fresh.iterations);
   EXPECT_EQ(tests::max_abs(g.initial_velocity - fresh.initial_velocity), 0.0);
   const double geodesic_energy = c.metric->speed(q0, g.initial_velocity);

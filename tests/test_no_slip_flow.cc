@@ -287,6 +287,10 @@ TEST(NoSlipShooting, PlansWithoutSlipAndCostsAtLeastTheSlidingBase) {
   tests::record("no-slip energy / sliding energy", energy / sliding_energy);
   EXPECT_LT(slip, 1e-13);
   EXPECT_GT(sliding_slip, 1e-2);
+  // The costate reported for p(0) (eq T12) has H(q0, p0) = ½ q̇ᵀGq̇ (eq T11).
+  ASSERT_EQ(constrained.initial_costate.size(), 6);
+  EXPECT_NEAR(hamiltonian(b, p.q0, constrained.initial_costate), 0.5 * energy, 1e-10);
+  EXPECT_EQ(sliding.initial_costate.size(), 0);
   EXPECT_GT(energy, sliding_energy);
   EXPECT_LT((constrained.trajectory.q.bottomRows(1).transpose() - p.q1).cwiseAbs().maxCoeff(),
             1e-10);
