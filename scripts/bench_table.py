@@ -478,6 +478,68 @@ def targets(rows):
     return lines
 
 
+MOBILE_SHOOTING_TARGET_US = 5000.0
+MOBILE_COLLOCATION_TARGET_US = 50000.0
+
+
+def mobile_section(rows):
+    """The whole body of mobile_3r_whole_body.json (bench/bench_multibody.cc, issue 8)."""
+    named = by_name(rows)
+    flows = [r for r in rows if r["run_name"].startswith("mb_flow/")]
+    cases = mb_bvp_rows(rows, "paper_mobile_manipulator")
+    if not flows and not cases:
+        return []
+    lines = ["## The whole body: paper_mobile_manipulator, kinetic energy, no slip", "",
+             "`mb_flow/.../<flow>/<load>`: one right-hand side of the shooting flow at the "
+             "shipped case's start — `no_slip` the normal extremals in (q, u, μ) "
+             "(solvers/no_slip_flow.h: two ABA passes and, with sensitivities or the Jacobian, "
+             "one pass of ABA's derivatives), `geodesic` the sliding base's geodesic; `rhs` "
+             "alone, `rhs-n` with the n sensitivities of single shooting, `jacobian` the exact "
+             "2n × 2n Jacobian.", "",
+             "| flow | CPU time | heap allocations |", "|---|---|---|"]
+    for r in flows:
+        lines.append(f"| `{'/'.join(r['run_name'].split('/')[3:])}` | {time_text(r['cpu_us'])} "
+                     f"| {count_text(r.get('heap_allocations'))} |")
+    lines += ["", "`mb_bvp/paper_mobile_manipulator/kinetic_energy/<constraint>-<discretisation>/"
+              "<strategy>`: the shipped case (experiments/configs/mobile_3r_whole_body.json), "
+              "tol 1e-10; *agreement* with RK4-1600 shooting under the same constraint; "
+              "*calls*: forced accelerations / forced tangents / G⁻¹ solves / energy gradients "
+              "per solve (the metric calls of the no-slip flow and of its collocation).", "",
+              "| case | status | CPU time | iterations | calls | boundary error | agreement "
+              "| drift at t = 1 | heap allocations |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for r in cases:
+        case = "/".join(r["run_name"].split("/")[3:])
+        if r.get("error_occurred"):
+            lines.append(f"| `{case}` | failed: {r.get('error_message', '?')} |" + " |" * 7)
+            continue
+        calls = " / ".join(count_text(r.get(k)) for k in
+                           ("forced_calls", "forced_tangent_calls", "solve_calls",
+                            "energy_gradient_calls"))
+        lines.append(f"| `{case}` | {r.get('label', '?')} | {time_text(r['cpu_us'])} "
+                     f"| {count_text(r.get('solver_iterations'))} | {calls} "
+                     f"| {error_text(r.get('boundary_error'))} | {error_text(r.get('agreement'))} "
+                     f"| {drift_text(r.get('speed_drift'))} "
+                     f"| {count_text(r.get('heap_allocations'))} |")
+    lines.append("")
+    for strategy, target in (("shooting", MOBILE_SHOOTING_TARGET_US),
+                             ("collocation", MOBILE_COLLOCATION_TARGET_US)):
+        good = [r for r in cases if not r.get("error_occurred") and r.get("label") == "converged"
+                and r["run_name"].endswith("/" + strategy) and "/no_slip-" in r["run_name"]]
+        if strategy == "collocation":
+            good = [r for r in good if "hs-100" in r["run_name"]]
+        if not good:
+            continue
+        best = min(good, key=lambda r: r["cpu_us"])
+        t = best["cpu_us"]
+        lines += [f"**Target: the no-slip geodesic by {strategy} ≤ {time_text(target)}**"
+                  f"{' (100 nodes)' if strategy == 'collocation' else ''}: the fastest converged "
+                  f"is `{'/'.join(best['run_name'].split('/')[3:])}` at {time_text(t)}, which "
+                  f"{'meets' if t <= target else 'misses'} it ({t / target:.1f} times the "
+                  f"target; agreement {error_text(best.get('agreement'))}).", ""]
+    return lines
+
+
 def main(path_in, path_out):
     with open(path_in) as f:
         doc = json.load(f)  # Python's reader accepts NaN and Infinity
@@ -554,6 +616,7 @@ def main(path_in, path_out):
     lines += chain_section(rows)
     lines += panda_bvp_section(rows)
     lines += paper_arm_section(rows)
+    lines += mobile_section(rows)
     with open(path_out, "w") as f:
         f.write("\n".join(lines))
 

@@ -19,6 +19,8 @@
 #  - mobile_3r_whole_body: the paper's mobile manipulator as one body: the paper's split plan
 #                         driven by a real drive, a sliding base, penalty metrics, and the
 #                         no-slip geodesic by shooting and collocation;
+#  - mobile_penalty_continuation: the penalty metric's geodesics as its weight grows
+#                         (scripts/penalty_continuation.py), towards the no-slip plan;
 #  - paper_3r_as_written: the refusal of the endpoints as printed (d = h = 1);
 #  - REPORT.md:           `geodesic report` of every result; figures/: scripts/plot.py.
 set -euo pipefail
@@ -59,6 +61,8 @@ if [ "$status" -ne 2 ] || [ -e results/paper_3r_as_written.json ]; then
 fi
 echo "paper_3r_as_written refused as expected: $(cat results/paper_3r_as_written.txt)"
 
+# The penalty metric continued in its weight (shooting from the joint line stalls beyond w ≈ 10).
+/usr/bin/python3 scripts/penalty_continuation.py --w-max 1000
 build/geodesic report "${results[@]}" --out results/REPORT.md
 echo "wrote results/REPORT.md"
 rm -f results/figures/*.png

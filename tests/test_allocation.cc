@@ -23,6 +23,7 @@
 #include "robots/robot_model.h"
 #include "solvers/collocation.h"
 #include "solvers/geodesic_ode.h"
+#include "solvers/no_slip_flow.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
 #include "test_support.h"
@@ -377,6 +378,34 @@ TEST(Allocation, MultibodyIntegrationAndNewtonDoNotAllocate) {
 
   const BvpProblem problem{mb.metric.get(), q0, q1, {}};
   expect_iterations_do_not_allocate(problem, 1, 50, "panda_allocations_per_solve");
+}
+
+TEST(Allocation, NoSlipFlowAndItsNewtonIterationsDoNotAllocate) {
+  // The whole body's no-slip flow (solvers/no_slip_flow.h) with its sensitivities under RK4,
+  // after warm-up; and single and multiple shooting on it, whose allocation counts do not grow
+  // with their iterations.
+  const Multibody mb(R"({"model": "paper_mobile_manipulator"})", R"({"type": "kinetic_energy"})");
+  const Eigen::VectorXd q0 = (Eigen::VectorXd(6) << 0.0, 0.5, 0.0, 0.1, 0.5, 0.8).finished();
+  const Eigen::VectorXd q1 = (Eigen::VectorXd(6) << -0.85, 1.24, 0.6, 0.4, 0.6, 1.0).finished();
+  NoSlipFlow flow(*mb.metric, *mb.robot->drive_base(), ShootingFlow::Sensitivity::kState);
+  Rk4 rk4(20);
+  Eigen::VectorXd y(flow.dimension()), w(6);
+  flow.unknowns_for_velocity(q0, q1 - q0, w);
+  const double ends[2] = {0.0, 1.0};
+  flow.initial_state(q0, w, y);
+  ASSERT_TRUE(rk4.integrate(flow, ends, y, nullptr).ok());
+  long count = 0;
+  {
+    Counting counting;
+    flow.initial_state(q0, w, y);
+    ASSERT_TRUE(rk4.integrate(flow, ends, y, nullptr).ok());
+    count = counting.stop();
+  }
+  EXPECT_EQ(count, 0);
+  BvpProblem problem{mb.metric.get(), q0, q1, {}};
+  problem.no_slip = mb.robot->drive_base();
+  expect_iterations_do_not_allocate(problem, 1, 20, "no_slip_allocations_per_solve");
+  expect_iterations_do_not_allocate(problem, 3, 10, "no_slip_multiple_allocations_per_solve");
 }
 
 }  // namespace
