@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 
 #include "core/version.h"
 #include "experiments/baselines.h"
@@ -264,6 +265,56 @@ std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
   return runs;
 }
 
+/// The task line as a first guess (`bvp.initial_guess: "task_line"`, docs/theory.md §11): the
+/// tip's position p(t) = p0 + t Δp through IK at 101 times — the closed form's own branch
+/// handling where the robot has as many position coordinates as joints (task_line()), numerical
+/// IK from the previous sample otherwise — with q̇ = J⁺(q) Δp (the least-norm joint velocity
+/// along the line), and the drift of a redundant robot's IK from q_goal at t = 1 spread linearly
+/// over the line so that the guess ends at q_goal. A ConfigError at `field` when IK fails.
+Trajectory task_line_guess(const RobotModel& robot, const Metric& metric, const Eigen::VectorXd& q0,
+                           const Eigen::VectorXd& q1, const std::string& field) {
+  const std::vector<double> t = sample_times(101);
+  if (robot.position_dim() == robot.dof()) {
+    const CartesianLineResult line = task_line(robot, metric, false, q0, q1, t);
+    if (!line.ok) throw ConfigError(field, "no task-line guess: " + line.message);
+    Trajectory g = line.trajectory;
+    const Eigen::VectorXd miss = q1 - g.q.bottomRows(1).transpose();
+    for (size_t i = 0; i < t.size(); ++i)
+      g.q.row(static_cast<Eigen::Index>(i)) += t[i] * miss.transpose();
+    return g;
+  }
+  const Eigen::VectorXd p0 = robot.frame_position(q0, 0), dp = robot.frame_position(q1, 0) - p0;
+  Trajectory g;
+  g.t = t;
+  g.q.resize(static_cast<Eigen::Index>(t.size()), robot.dof());
+  g.qd.resizeLike(g.q);
+  Eigen::VectorXd q = q0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (i > 0) {
+      IkTarget target;
+      target.frame = 0;
+      target.position = p0 + t[i] * dp;
+      const IkResult ik = robot.inverse_kinematics(target, q);
+      if (!ik.ok) {
+        std::ostringstream msg;
+        msg << "no task-line guess: IK fails at t = " << t[i] << ": " << ik.message;
+        throw ConfigError(field, msg.str());
+      }
+      q = robot.nearest_equivalent(ik.q, q);
+    }
+    g.q.row(static_cast<Eigen::Index>(i)) = q.transpose();
+    const Eigen::MatrixXd J = robot.frame_jacobian(q, 0);
+    g.qd.row(static_cast<Eigen::Index>(i)) =
+        J.completeOrthogonalDecomposition().solve(dp).transpose();
+  }
+  const Eigen::VectorXd miss = q1 - g.q.bottomRows(1).transpose();
+  for (size_t i = 0; i < t.size(); ++i) {
+    g.q.row(static_cast<Eigen::Index>(i)) += t[i] * miss.transpose();
+    g.qd.row(static_cast<Eigen::Index>(i)) += miss.transpose();
+  }
+  return g;
+}
+
 /// The paper's way (experiments/paper_split.h): only on paper_mobile_manipulator, whose
 /// parameters it reads from the filled robot config; `wheel_metric` and `steps` from the
 /// baseline object. The endpoints must have eq 14's wheel angles.
@@ -391,6 +442,30 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   integrator.finish();
 
   Params bvp = run.object("bvp");
+  if (bvp.has("initial_guess")) {
+    const json& guess = bvp.raw("initial_guess");
+    const std::string field = bvp.field("initial_guess");
+    if (!ex.via.empty() && guess != "joint_line")
+      throw ConfigError(field, "with via points every leg starts from its own joint line");
+    if (guess.is_string()) {
+      spec.guess_kind = bvp.choice("initial_guess", {"joint_line", "task_line"}, "joint_line");
+      if (spec.guess_kind == "task_line") {
+        const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
+        spec.guess = task_line_guess(*ex.robot, metric, ex.q_start, ex.q_goal, field);
+      }
+    } else {
+      // A vector: q̇(0), and the joint line elsewhere.
+      const Eigen::VectorXd v0 = bvp.vector("initial_guess", ex.robot->dof());
+      spec.guess_kind = "vector";
+      spec.guess.t = {0.0, 1.0};
+      spec.guess.q.resize(2, ex.robot->dof());
+      spec.guess.q.row(0) = ex.q_start.transpose();
+      spec.guess.q.row(1) = ex.q_goal.transpose();
+      spec.guess.qd.resize(2, ex.robot->dof());
+      spec.guess.qd.row(0) = v0.transpose();
+      spec.guess.qd.row(1) = (ex.q_goal - ex.q_start).transpose();
+    }
+  }
   const auto& bvp_entry = bvp_registry().find(bvp.string("type"), bvp.field("type"));
   spec.solver = bvp_entry.make(bvp, ex.robot->dof(), std::move(made));
   bvp.finish();
@@ -487,6 +562,7 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
     BvpProblem p = whole;
     p.q_start = points[k];
     p.q_goal = points[k + 1];
+    p.initial_guess = nullptr;
     p.t_samples = coarse;
     BvpResult r = solver.solve(p);
     LegOutcome& leg = (*legs)[k];
@@ -545,6 +621,7 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
     BvpProblem p = whole;
     p.q_start = points[k];
     p.q_goal = points[k + 1];
+    p.initial_guess = nullptr;
     p.t_samples = local;
     p.on_iteration = nullptr;
     const BvpResult r = solver.solve(p);
@@ -749,6 +826,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   std::tie(problem.lower, problem.upper) = ex.robot->joint_limits();
   problem.t_samples = sample_times(ex.samples);
   if (spec.no_slip) problem.no_slip = ex.robot->drive_base();
+  if (!spec.guess.empty()) problem.initial_guess = &spec.guess;
   out.constraint = ex.robot->drive_base() ? (spec.no_slip ? "no_slip" : "none") : "";
   // The same inputs `repeat` times: the first result is kept, the others must equal it.
   for (int r = 0; r < spec.repeat; ++r) {

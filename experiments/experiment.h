@@ -24,6 +24,10 @@ struct RunSpec {
   /// The run's own metric (`runs[i].metric`), or null for the experiment's.
   std::unique_ptr<Metric> metric;
   std::string baseline;  ///< the baseline's kind; empty for a BVP strategy
+  /// The first guess `bvp.initial_guess` asks for ("task_line": built at load), or empty for
+  /// the joint line (BvpProblem::initial_guess).
+  Trajectory guess;
+  std::string guess_kind = "joint_line";
   /// Plan under the no-slip constraint of the robot's drive base (`"constraint": "no_slip"`, the
   /// default on a robot with one), or without (`"none"`: a base that may slide).
   bool no_slip = false;

@@ -35,12 +35,32 @@ bool BvpProblem::IsValid(std::string* error) const {
   } else if (limited && !((problem.q_goal.array() >= problem.lower.array()).all() &&
                           (problem.q_goal.array() <= problem.upper.array()).all())) {
     msg << "q_goal: (" << problem.q_goal.transpose() << ") is outside the joint limits";
+  } else if (initial_guess != nullptr &&
+             (initial_guess->t.size() < 2 || initial_guess->t.front() != 0.0 ||
+              initial_guess->t.back() != 1.0 ||
+              !std::is_sorted(initial_guess->t.begin(), initial_guess->t.end()) ||
+              initial_guess->q.rows() != static_cast<Eigen::Index>(initial_guess->t.size()) ||
+              initial_guess->qd.rows() != initial_guess->q.rows() || initial_guess->q.cols() != n ||
+              initial_guess->qd.cols() != n || !initial_guess->q.allFinite() ||
+              !initial_guess->qd.allFinite())) {
+    msg << "initial_guess: expected finite q and q̇ of " << n
+        << " joints at increasing times from 0 to 1";
   } else if (no_slip != nullptr &&
              (std::max({no_slip->x, no_slip->y, no_slip->phi}) >= n ||
               std::min({no_slip->x, no_slip->y, no_slip->phi}) < 0 || no_slip->x == no_slip->y ||
               no_slip->x == no_slip->phi || no_slip->y == no_slip->phi)) {
     msg << "no_slip: the drive's X, Y and Φ must be three distinct coordinates of the " << n
         << " joints";
+  } else if (initial_guess != nullptr &&
+             (initial_guess->t.size() < 2 || initial_guess->t.front() != 0.0 ||
+              initial_guess->t.back() != 1.0 ||
+              !std::is_sorted(initial_guess->t.begin(), initial_guess->t.end()) ||
+              initial_guess->q.rows() != static_cast<Eigen::Index>(initial_guess->t.size()) ||
+              initial_guess->qd.rows() != initial_guess->q.rows() || initial_guess->q.cols() != n ||
+              initial_guess->qd.cols() != n || !initial_guess->q.allFinite() ||
+              !initial_guess->qd.allFinite())) {
+    msg << "initial_guess: expected finite q and q̇ of " << n
+        << " joints at increasing times from 0 to 1";
   } else if (no_slip != nullptr && !problem.metric->has_forced_acceleration()) {
     msg << "no_slip: metric " << problem.metric->name()
         << " has no forced acceleration, which the constrained flow needs";
@@ -49,6 +69,19 @@ bool BvpProblem::IsValid(std::string* error) const {
   }
   *error = msg.str();
   return false;
+}
+
+void guess_at(const Trajectory& guess, double t, VecOut q, VecOut qd) {
+  const std::vector<double>& ts = guess.t;
+  const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+  const auto hi = static_cast<Eigen::Index>(
+      std::clamp<std::ptrdiff_t>(it - ts.begin(), 1, static_cast<std::ptrdiff_t>(ts.size()) - 1));
+  const Eigen::Index lo = hi - 1;
+  const double span = ts[static_cast<size_t>(hi)] - ts[static_cast<size_t>(lo)];
+  const double s =
+      span > 0.0 ? std::clamp((t - ts[static_cast<size_t>(lo)]) / span, 0.0, 1.0) : 0.0;
+  q = (1.0 - s) * guess.q.row(lo).transpose() + s * guess.q.row(hi).transpose();
+  qd = (1.0 - s) * guess.qd.row(lo).transpose() + s * guess.qd.row(hi).transpose();
 }
 
 }  // namespace geo

@@ -16,6 +16,8 @@
 
 namespace geo {
 
+struct Trajectory;
+
 /// The geodesic two-point boundary value problem q(0) = q_start, q(1) = q_goal.
 struct BvpProblem {
   const Metric* metric = nullptr;
@@ -31,6 +33,11 @@ struct BvpProblem {
   /// whose energy collocation minimises (solvers/no_slip_collocation.h). Both need a metric with
   /// has_forced_acceleration().
   const DriveBase* no_slip = nullptr;
+  /// A first guess of the solution, or null for the joint line q_start + t (q_goal − q_start):
+  /// samples at increasing times from 0 to 1 with q and q̇ (`bvp.initial_guess`, e.g. the task
+  /// line). Shooting starts from its q̇(0) and, with segments, from its states at the nodes;
+  /// collocation from its states at the nodes; both read it by guess_at().
+  const Trajectory* initial_guess = nullptr;
   /// Called after each iteration with its number and the boundary error reached (optional;
   /// for progress reports on long solves).
   std::function<void(int iteration, double boundary_error)> on_iteration;
@@ -47,6 +54,9 @@ struct Trajectory {
   Eigen::MatrixXd q, qd, qdd, qddd;
   bool empty() const { return t.empty(); }
 };
+
+/// q and q̇ of a guess at t ∈ [0, 1], linear between its samples (a first guess needs no more).
+void guess_at(const Trajectory& guess, double t, VecOut q, VecOut qd);
 
 /// How a BVP solve ended. Starts as "not run".
 struct BvpResult {

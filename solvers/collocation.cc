@@ -57,14 +57,20 @@ CollocationTranscription::Interval::Interval(int s)
       Bk(s, s),
       Bk1(s, s) {}
 
-void CollocationTranscription::initial_guess(VecIn q_start, VecIn q_goal, double* x) const {
+void CollocationTranscription::initial_guess(VecIn q_start, VecIn q_goal, const Trajectory* guess,
+                                             double* x) const {
   const int s = 2 * n_;
   const Eigen::VectorXd dq = q_goal - q_start;
   for (int k = 0; k < nodes_; ++k) {
     Eigen::Map<Eigen::VectorXd> xk(x + s * k, s);
-    xk.head(n_) = q_start + (k * h_) * dq;
-    xk.tail(n_) = dq;
+    if (guess != nullptr) {
+      guess_at(*guess, k * h_, xk.head(n_), xk.tail(n_));
+    } else {
+      xk.head(n_) = q_start + (k * h_) * dq;
+      xk.tail(n_) = dq;
+    }
   }
+  Eigen::Map<Eigen::VectorXd>(x, n_) = q_start;
   // Exactly q_goal, not its rounded line value.
   Eigen::Map<Eigen::VectorXd>(x + node_offset(nodes_ - 1), n_) = q_goal;
 }

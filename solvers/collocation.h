@@ -89,9 +89,10 @@ class CollocationTranscription {
   /// Where x_k (q_k, then v_k) starts in x.
   int node_offset(int k) const { return 2 * n_ * k; }
 
-  /// The initial guess: the joint line q_k = q_start + t_k (q_goal − q_start), v_k = q_goal −
-  /// q_start, the ends exact.
-  void initial_guess(VecIn q_start, VecIn q_goal, double* x) const;
+  /// The initial guess: `guess` at the nodes (guess_at(), solvers/bvp_solver.h) when given,
+  /// else the joint line q_k = q_start + t_k (q_goal − q_start), v_k = q_goal − q_start; the
+  /// end positions exact.
+  void initial_guess(VecIn q_start, VecIn q_goal, const Trajectory* guess, double* x) const;
 
   /// Evaluates f, ∂f/∂x at every node (and midpoint) of `x`, for defects() and jacobian().
   /// False when the metric is singular at an evaluated point (then singular_q() is that q) or

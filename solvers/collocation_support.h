@@ -146,7 +146,7 @@ class TranscriptionTnlp final : public Ipopt::TNLP {
                           Number* /*z_U*/, Index /*m*/, bool init_lambda,
                           Number* /*lambda*/) override {
     if (!init_x || init_z || init_lambda) return false;
-    nlp_.initial_guess(problem_.q_start, problem_.q_goal, x);
+    nlp_.initial_guess(problem_.q_start, problem_.q_goal, problem_.initial_guess, x);
     return true;
   }
 

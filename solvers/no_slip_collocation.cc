@@ -110,8 +110,24 @@ double NoSlipTranscription::node_weight(int k) const {
   return k == 0 || k == nodes_ - 1 ? end : 2.0 * end;
 }
 
-void NoSlipTranscription::initial_guess(VecIn q_start, VecIn q_goal, double* x) const {
+void NoSlipTranscription::initial_guess(VecIn q_start, VecIn q_goal, const Trajectory* guess,
+                                        double* x) const {
   const Eigen::VectorXd dq = q_goal - q_start;
+  if (guess != nullptr) {
+    Eigen::VectorXd q(n_), qd(n_);
+    for (int k = 0; k < nodes_; ++k) {
+      guess_at(*guess, k * h_, q, qd);
+      Eigen::Map<Eigen::VectorXd>(x + node_offset(k), n_) = q;
+      drive_.controls(q, qd, Eigen::Map<Eigen::VectorXd>(x + node_offset(k) + n_, m_));
+      if (scheme_ == CollocationScheme::kHermiteSimpson && k + 1 < nodes_) {
+        guess_at(*guess, (k + 0.5) * h_, q, qd);
+        drive_.controls(q, qd, Eigen::Map<Eigen::VectorXd>(x + midpoint_offset(k), m_));
+      }
+    }
+    Eigen::Map<Eigen::VectorXd>(x, n_) = q_start;
+    Eigen::Map<Eigen::VectorXd>(x + node_offset(nodes_ - 1), n_) = q_goal;
+    return;
+  }
   // A purely lateral move leaves the line's forward speed u₀ = f(Φ)·(ΔX, ΔY) zero everywhere:
   // then ∂f/∂Φ = −ℓ u₀ vanishes too, the linearised defects cannot move the platform sideways,
   // and the guess sits on the saddle between the mirror-image manoeuvres, where Ipopt's

@@ -95,8 +95,10 @@ class NoSlipTranscription {
   /// (q_goal − q_start) at every node and midpoint (DriveBase::controls), the ends exact. When
   /// the line's forward speed is below 10⁻³ of its X, Y displacement at every node (a lateral
   /// move, whose guess would sit on the saddle between the mirror-image manoeuvres, u₀ = 0 and
-  /// ∂f/∂Φ = 0), the line's heading is tilted by 10⁻³ sin(πt) rad.
-  void initial_guess(VecIn q_start, VecIn q_goal, double* x) const;
+  /// ∂f/∂Φ = 0), the line's heading is tilted by 10⁻³ sin(πt) rad. With `guess` (guess_at(),
+  /// solvers/bvp_solver.h): its q at the nodes and midpoints, u = Bᵀ(q) q̇ of its q̇; the ends
+  /// exact.
+  void initial_guess(VecIn q_start, VecIn q_goal, const Trajectory* guess, double* x) const;
 
   /// Evaluates v, F, G, L and ∇L at every node (and midpoint) of `x`, for the methods below.
   /// False when a value is not finite (then nonfinite_q() is where).

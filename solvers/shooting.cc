@@ -79,11 +79,25 @@ ShootingSystem::ShootingSystem(const BvpProblem& problem, Integrator& integrator
 
 void ShootingSystem::initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z) {
   const Eigen::VectorXd dq = problem_.q_goal - problem_.q_start;
-  plain_->unknowns_for_velocity(problem_.q_start, v0 ? *v0 : dq, z.head(n_));
+  const Trajectory* guess = problem_.initial_guess;
+  Eigen::VectorXd q(n_), qd(n_);
+  if (v0) {
+    qd = *v0;
+  } else if (guess != nullptr) {
+    guess_at(*guess, 0.0, q, qd);
+  } else {
+    qd = dq;
+  }
+  plain_->unknowns_for_velocity(problem_.q_start, qd, z.head(n_));
   for (int j = 1; j < S_; ++j) {
     auto q_j = z.segment(n_ + 2 * n_ * (j - 1), n_);
-    q_j = problem_.q_start + node_time(j) * dq;
-    plain_->unknowns_for_velocity(q_j, dq, z.segment(2 * n_ * j, n_));
+    if (guess != nullptr) {
+      guess_at(*guess, node_time(j), q_j, qd);
+    } else {
+      q_j = problem_.q_start + node_time(j) * dq;
+      qd = dq;
+    }
+    plain_->unknowns_for_velocity(q_j, qd, z.segment(2 * n_ * j, n_));
   }
 }
 

@@ -61,7 +61,8 @@ class ShootingSystem {
   int segments() const { return S_; }
   int unknowns() const { return 2 * n_ * S_ - n_; }
   double node_time(int j) const { return static_cast<double>(j) / S_; }
-  /// The joint-space line at the nodes; `v0`, when given, replaces v_0 (ShootingOptions). For a
+  /// The joint-space line at the nodes, or BvpProblem::initial_guess there when given; `v0`, when
+  /// given, replaces v_0 (ShootingOptions). For a
   /// flow whose unknowns are not q̇ (NoSlipFlow), the unknowns of the line's velocity
   /// (ShootingFlow::unknowns_for_velocity).
   void initial_guess(const std::optional<Eigen::VectorXd>& v0, VecOut z);

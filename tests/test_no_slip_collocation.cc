@@ -129,7 +129,7 @@ Eigen::VectorXd arm_goal(int n) {
 Eigen::VectorXd random_point(const NoSlipTranscription& nlp, std::mt19937& rng) {
   const int n = nlp.dof();
   Eigen::VectorXd x(nlp.variables());
-  nlp.initial_guess(arm_start(n), arm_goal(n), x.data());
+  nlp.initial_guess(arm_start(n), arm_goal(n), nullptr, x.data());
   for (int i = 0; i < x.size(); ++i) x[i] += tests::uniform(rng, -0.5, 0.5);
   return x;
 }
