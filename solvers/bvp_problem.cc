@@ -51,16 +51,6 @@ bool BvpProblem::IsValid(std::string* error) const {
               no_slip->x == no_slip->phi || no_slip->y == no_slip->phi)) {
     msg << "no_slip: the drive's X, Y and Φ must be three distinct coordinates of the " << n
         << " joints";
-  } else if (initial_guess != nullptr &&
-             (initial_guess->t.size() < 2 || initial_guess->t.front() != 0.0 ||
-              initial_guess->t.back() != 1.0 ||
-              !std::is_sorted(initial_guess->t.begin(), initial_guess->t.end()) ||
-              initial_guess->q.rows() != static_cast<Eigen::Index>(initial_guess->t.size()) ||
-              initial_guess->qd.rows() != initial_guess->q.rows() || initial_guess->q.cols() != n ||
-              initial_guess->qd.cols() != n || !initial_guess->q.allFinite() ||
-              !initial_guess->qd.allFinite())) {
-    msg << "initial_guess: expected finite q and q̇ of " << n
-        << " joints at increasing times from 0 to 1";
   } else if (no_slip != nullptr && !problem.metric->has_forced_acceleration()) {
     msg << "no_slip: metric " << problem.metric->name()
         << " has no forced acceleration, which the constrained flow needs";
