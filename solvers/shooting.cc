@@ -295,7 +295,12 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
   const size_t m = ts.size();
   out.t.assign(m, 0.0);
   for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
-  Sampler sampler(*plain_, n_, out);
+  // The kinematics come from a flow that is not the one integrated (sample() integrates plain_
+  // for fixed-step integrators): sensitive_x_ for single shooting, where it is otherwise unused.
+  Sampler sampler(integrator_.base_state_ignores_sensitivities()
+                      ? (S_ == 1 ? *sensitive_x_ : *sensitive_v_)
+                      : *plain_,
+                  n_, out);
   std::vector<double> times;
   times.reserve(m + 2);
   sampler.index.reserve(m + 2);
@@ -321,11 +326,14 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
       sampler.index.push_back(-1);
     }
     start_state(j, z, x_);
-    // The same system as the converged shots, sensitivities included: an adaptive integrator
-    // (CVODE) then takes the same steps, so the samples lie on the trajectory whose boundary
-    // error Newton measured, not on a re-integration with its own error.
-    ShootingFlow& ode = S_ == 1 ? *sensitive_v_ : *sensitive_x_;
-    Eigen::VectorXd& y = S_ == 1 ? y_v_ : y_x_;
+    // The same system as the converged shots, sensitivities included, for an adaptive
+    // integrator (CVODE): it then takes the same steps, so the samples lie on the trajectory whose
+    // boundary error Newton measured, not on a re-integration with its own error. An integrator
+    // whose base state ignores the sensitivities (fixed steps) gives that trajectory bit for bit
+    // without them, at a fraction of the cost.
+    const bool plain = integrator_.base_state_ignores_sensitivities();
+    ShootingFlow& ode = plain ? *plain_ : S_ == 1 ? *sensitive_v_ : *sensitive_x_;
+    Eigen::VectorXd& y = plain ? y_plain_ : S_ == 1 ? y_v_ : y_x_;
     ode.clear_singularity();
     ode.initial_state(x_.head(n_), x_.tail(n_), y);
     r = integrator_.integrate(ode, times, y, &sampler);
