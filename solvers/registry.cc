@@ -1,5 +1,6 @@
 #include "solvers/bvp_solver.h"
 #include "solvers/collocation.h"
+#include "solvers/continuation.h"
 #include "solvers/cvode.h"
 #include "solvers/integrator.h"
 #include "solvers/rk4.h"
@@ -39,6 +40,12 @@ const BvpRegistry& bvp_registry() {
            "segments (default 1; the integrator's steps are per segment), jacobian, min_step, "
            "speed_tol, initial_velocity",
            &Shooting::from_params},
+          {"continuation",
+           "homotopy from an easy problem (s = 0) to the given one (s = 1), each step an inner "
+           "strategy's solve warm-started from the last; params homotopy (metric: (1 - s) I + s G "
+           "from the joint line | goal: the goal moved from q_start), inner (a bvp object, default "
+           "shooting), initial_step (0.25), min_step (1e-3), max_steps (200), max_time_s (60)",
+           &Continuation::from_params},
       });
   return registry;
 }
