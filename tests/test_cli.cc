@@ -275,8 +275,8 @@ const BadInput kBadInputs[] = {
      {"runs[0].integrator.type: unknown integrator \"euler\"; expected \"rk4\""}},
     {"unknown_bvp_strategy",
      set("/runs/0/bvp/type", "multiple_shooting"),
-     {"runs[0].bvp.type: unknown BVP strategy \"multiple_shooting\"; expected \"collocation\" "
-      "or \"shooting\""}},
+     {"runs[0].bvp.type: unknown BVP strategy \"multiple_shooting\"; expected \"collocation\", "
+      "\"shooting\" or \"continuation\""}},
     {"unknown_jacobian",
      set("/runs/0/bvp/jacobian", "broyden"),
      {"runs[0].bvp.jacobian: unknown value \"broyden\"; expected \"variational\" or "
