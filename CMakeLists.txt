@@ -15,7 +15,7 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
-# Ipopt (collocation) and SUNDIALS CVODES (the cvode integrator).
+# Ipopt (collocation), SUNDIALS CVODES (the cvode integrator) and ARKODE (the arkode integrator).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SUNDIALS 6.4 REQUIRED)
 # Pinocchio (rigid-body models: URDF parser, CRBA, ABA and their derivatives) and
@@ -56,9 +56,9 @@ add_library(geo_core STATIC ${GEO_SOURCES} ${CMAKE_BINARY_DIR}/generated/version
 add_dependencies(geo_core geo_version)
 target_include_directories(geo_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geo_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-  SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT pinocchio::pinocchio_default
-  pinocchio::pinocchio_parsers example-robot-data::example-robot-data)
+  SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared PkgConfig::IPOPT
+  pinocchio::pinocchio_default pinocchio::pinocchio_parsers example-robot-data::example-robot-data)
 # Where the built-in robot descriptions (robots/*.json) are read from.
 target_compile_definitions(geo_core PUBLIC GEO_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots"
   COAL_DISABLE_HPP_FCL_WARNINGS)

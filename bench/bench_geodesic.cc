@@ -131,6 +131,17 @@ std::string cvode(const std::string& method, const std::string& rtol) {
   return R"("integrator": {"type": "cvode", "method": ")" + method + R"(", "rtol": )" + rtol + "}";
 }
 
+/// ARKODE's explicit Runge–Kutta with `table` at `steps` fixed steps per integration.
+std::string arkode(const std::string& table, int steps) {
+  return R"("integrator": {"type": "arkode", "table": ")" + table + R"(", "steps": )" +
+         std::to_string(steps) + "}";
+}
+
+/// The same, adaptive at rtol (atol 1e-12).
+std::string arkode(const std::string& table, const std::string& rtol) {
+  return R"("integrator": {"type": "arkode", "table": ")" + table + R"(", "rtol": )" + rtol + "}";
+}
+
 std::string shooting(double tol, int segments, const std::string& jacobian) {
   std::ostringstream text;
   text << R"("bvp": {"type": "shooting", "tol": )" << tol
@@ -272,6 +283,16 @@ std::vector<std::unique_ptr<Case>> make_cases() {
             run(shooting(1e-10, 1, "finite_difference"), rk4(n)));
       }
     }
+    // ARKODE's Verner 6(5) pair: fixed steps (on arc length down to the fewest whose samples,
+    // dense output between the steps, are within 1e-10 of the closed form: 18) and adaptive.
+    const std::vector<int> verner_steps =
+        arc ? std::vector<int>{4, 5, 8, 10, 16, 18, 20} : std::vector<int>{5, 10, 18};
+    for (const int n : verner_steps) {
+      add(kPaper, metric, "arkode-verner-" + std::to_string(n), "shooting",
+          run(single, arkode("verner_8_5_6", n)));
+    }
+    add(kPaper, metric, "arkode-verner-1e-10", "shooting",
+        run(single, arkode("verner_8_5_6", "1e-10")));
     add(kPaper, metric, "cvode-adams-1e-8", "shooting", run(single, cvode("adams", "1e-8")));
     add(kPaper, metric, "cvode-adams-1e-10", "shooting", run(single, cvode("adams", "1e-10")));
     add(kPaper, metric, "cvode-bdf-1e-10", "shooting", run(single, cvode("bdf", "1e-10")));

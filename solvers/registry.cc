@@ -1,3 +1,4 @@
+#include "solvers/arkode.h"
 #include "solvers/bvp_solver.h"
 #include "solvers/collocation.h"
 #include "solvers/continuation.h"
@@ -19,6 +20,12 @@ const IntegratorRegistry& integrator_registry() {
            "sensitivities; params method (adams | bdf, default adams), rtol (1e-10), "
            "atol (1e-12), max_steps (100000), max_step (0 = no limit)",
            &Cvode::from_params},
+          {"arkode",
+           "SUNDIALS ARKODE explicit Runge-Kutta (ERKStep), the sensitivities integrated with the "
+           "state; params table (an ARKODE explicit Butcher table, lower case without ARKODE_, "
+           "default verner_8_5_6), steps (> 0: fixed steps; default 0, adaptive), and when "
+           "adaptive rtol (1e-10), atol (1e-12), max_steps (100000)",
+           &Arkode::from_params},
       });
   return registry;
 }

@@ -21,6 +21,7 @@
 #include "metrics/kinetic_energy.h"
 #include "metrics/paper_wheel.h"
 #include "robots/robot_model.h"
+#include "solvers/arkode.h"
 #include "solvers/collocation.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/no_slip_flow.h"
@@ -406,6 +407,82 @@ TEST(Allocation, NoSlipFlowAndItsNewtonIterationsDoNotAllocate) {
   problem.no_slip = mb.robot->drive_base();
   expect_iterations_do_not_allocate(problem, 1, 20, "no_slip_allocations_per_solve");
   expect_iterations_do_not_allocate(problem, 3, 10, "no_slip_multiple_allocations_per_solve");
+}
+
+TEST(Allocation, ArkodeIntegrationAndNewtonIterationsDoNotAllocateAfterWarmUp) {
+  // One ERKStep memory per state dimension, re-initialised on each call: after a first call with
+  // each dimension, the variational (both kinds), plain and observed integrations allocate
+  // nothing in any order; and whole shooting solves with it allocate as much whatever their
+  // iteration count (tol 1e-300 is never met), at fixed and at adaptive steps.
+  const PaperCase c;
+  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
+  using S = GeodesicOde::Sensitivity;
+  GeodesicOde velocity(c.metric, S::kVelocity), state(c.metric, S::kState),
+      plain(c.metric, S::kNone);
+  GeodesicOde* const systems[] = {&velocity, &plain, &state, &velocity, &plain};
+  const std::vector<double> t_out{0.0, 0.1, 0.33333, 0.5, 0.9876, 1.0};
+  const double ends[2] = {0.0, 1.0};
+  ArkodeOptions fixed_steps;
+  fixed_steps.steps = 10;
+  for (const ArkodeOptions& options : {fixed_steps, ArkodeOptions{}}) {
+    SCOPED_TRACE(options.steps > 0 ? "fixed" : "adaptive");
+    Arkode arkode(options);
+    std::vector<Eigen::VectorXd> y;
+    std::vector<Eigen::MatrixXd> rows;
+    for (GeodesicOde* ode : systems) {
+      y.emplace_back(ode->dimension());
+      rows.emplace_back(static_cast<Eigen::Index>(t_out.size()), ode->dimension());
+    }
+    bool ok = true;
+    long count_warm_up = 0, count = 0;
+    {
+      Counting counting;  // the first call with each dimension creates its memory
+      for (size_t i = 0; i < 3; ++i) {
+        systems[i]->initial_state(q0, v0, y[i]);
+        ok = arkode.integrate(*systems[i], ends, y[i], nullptr).ok() && ok;
+      }
+      count_warm_up = counting.stop();
+    }
+    ASSERT_TRUE(ok);
+    {
+      Counting counting;
+      for (size_t i = 0; i < std::size(systems); ++i) {
+        Store store(rows[i]);
+        systems[i]->initial_state(q0, v0, y[i]);
+        ok = arkode.integrate(*systems[i], ends, y[i], nullptr).ok() && ok;
+        systems[i]->initial_state(q0, v0, y[i]);
+        ok = arkode.integrate(*systems[i], t_out, y[i], &store).ok() && ok;
+      }
+      count = counting.stop();
+    }
+    EXPECT_TRUE(ok);
+    EXPECT_GT(count_warm_up, 0);
+    EXPECT_EQ(count, 0);
+
+    const BvpProblem problem{&c.metric, c.ik(kP1, "up"), c.ik(kP2, "up"), {}};
+    std::vector<long> counts;
+    for (int iterations = 1; iterations <= 3; ++iterations) {
+      ShootingOptions o;
+      o.tol = 1e-300;
+      o.max_iterations = iterations;
+      Shooting shooting(o, std::make_unique<Arkode>(options));
+      BvpResult r;
+      long solve_count = 0;
+      {
+        Counting counting;
+        r = shooting.solve(problem);
+        solve_count = counting.stop();
+      }
+      ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
+      ASSERT_EQ(r.iterations, iterations);
+      counts.push_back(solve_count);
+    }
+    ::testing::Test::RecordProperty(
+        options.steps > 0 ? "fixed_allocations_per_solve" : "adaptive_allocations_per_solve",
+        std::to_string(counts[0]));
+    EXPECT_EQ(counts[1], counts[0]);
+    EXPECT_EQ(counts[2], counts[0]);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,749 @@
+// The SUNDIALS ARKODE explicit Runge–Kutta integrator: its tables, the observed order of every
+// table at fixed steps and of its dense output, adaptive steps against their tolerance, the
+// variational equations against central differences, the paper's case by shooting against the
+// closed form, every failure as a status with ARKODE's flag name, and its options.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <arkode/arkode_butcher_erk.h>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include "core/params.h"
+#include "solvers/arkode.h"
+#include "solvers/geodesic_ode.h"
+#include "solvers/rk4.h"
+#include "solvers/shooting.h"
+#include "test_support.h"
+
+namespace geo {
+namespace {
+
+using tests::kP1;
+using tests::kP2;
+using tests::PaperCase;
+using tests::record;
+
+ArkodeOptions fixed(const std::string& table, int steps) {
+  ArkodeOptions o;
+  o.table = table;
+  o.steps = steps;
+  return o;
+}
+
+ArkodeOptions adaptive(double rtol, double atol, const std::string& table = "verner_8_5_6") {
+  ArkodeOptions o;
+  o.table = table;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
+/// x'' = −ω² x as y = (x, x'); y(t) = (cos ωt, −ω sin ωt) from y(0) = (1, 0).
+class Oscillator final : public OdeSystem {
+ public:
+  explicit Oscillator(double omega) : omega_(omega) {}
+  int dimension() const override { return 2; }
+  int rhs(double, VecIn y, VecOut ydot) override {
+    ++calls;
+    ydot[0] = y[1];
+    ydot[1] = -omega_ * omega_ * y[0];
+    return 0;
+  }
+  Eigen::Vector2d exact(double t) const {
+    return Eigen::Vector2d(std::cos(omega_ * t), -omega_ * std::sin(omega_ * t));
+  }
+  long calls = 0;
+
+ private:
+  double omega_;
+};
+
+/// y' = λ y componentwise.
+class Linear final : public OdeSystem {
+ public:
+  explicit Linear(Eigen::VectorXd lambda) : lambda_(std::move(lambda)) {}
+  int dimension() const override { return static_cast<int>(lambda_.size()); }
+  int rhs(double, VecIn y, VecOut ydot) override {
+    ydot = lambda_.cwiseProduct(y);
+    return 0;
+  }
+
+ private:
+  Eigen::VectorXd lambda_;
+};
+
+/// y' = −y until t_fail, then the right-hand side returns `code` (or NaN when code is 0).
+class FailsLater final : public OdeSystem {
+ public:
+  FailsLater(double t_fail, int code) : t_fail_(t_fail), code_(code) {}
+  int dimension() const override { return 1; }
+  int rhs(double t, VecIn y, VecOut ydot) override {
+    ydot = -y;
+    if (t <= t_fail_) return 0;
+    if (code_ == 0) ydot[0] = std::numeric_limits<double>::quiet_NaN();
+    return code_;
+  }
+
+ private:
+  double t_fail_;
+  int code_;
+};
+
+class Recorder final : public OdeObserver {
+ public:
+  void at(int index, double t, VecIn y, VecIn ydot) override {
+    indices.push_back(index);
+    times.push_back(t);
+    states.emplace_back(y);
+    derivatives.emplace_back(ydot);
+  }
+  std::vector<int> indices;
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> states, derivatives;
+};
+
+/// The error at t1 = 10 of `steps` fixed steps of `table` on the oscillator (ω = 1.3).
+double oscillator_error(const std::string& table, int steps, IntegrationResult* result = nullptr) {
+  Oscillator ode(1.3);
+  Arkode arkode(fixed(table, steps));
+  Eigen::VectorXd y = ode.exact(0.0);
+  const double ends[2] = {0.0, 10.0};
+  const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
+  EXPECT_TRUE(r.ok()) << table << ": " << r.message;
+  if (result != nullptr) *result = r;
+  return (y - ode.exact(10.0)).cwiseAbs().maxCoeff();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tables
+
+TEST(ArkodeTables, EveryInstalledTableIsListedWithTheOrdersItsNameStates) {
+  // ARKODE's names end in the stages, the embedding's order (when there is one) and the
+  // method's order: verner_8_5_6 has 8 stages, an order-5 embedding and order 6. The orders
+  // listed are ARKODE's own (ARKodeButcherTable_LoadERK), so the name and the table must agree.
+  const std::vector<ArkodeTable>& tables = arkode_tables();
+  ASSERT_EQ(tables.size(), static_cast<size_t>(ARKODE_MAX_ERK_NUM - ARKODE_MIN_ERK_NUM + 1));
+  std::vector<int> ids;
+  for (const ArkodeTable& t : tables) {
+    SCOPED_TRACE(t.name);
+    ids.push_back(t.id);
+    EXPECT_EQ(find_arkode_table(t.name), &t);
+    std::vector<int> digits;
+    size_t end = t.name.size();
+    while (end > 0 && std::isdigit(static_cast<unsigned char>(t.name[end - 1]))) {
+      size_t begin = end;
+      while (begin > 0 && std::isdigit(static_cast<unsigned char>(t.name[begin - 1]))) --begin;
+      digits.insert(digits.begin(), std::stoi(t.name.substr(begin, end - begin)));
+      if (begin == 0 || t.name[begin - 1] != '_') break;
+      end = begin - 1;
+    }
+    ASSERT_GE(digits.size(), 2u);
+    const size_t k = digits.size();
+    EXPECT_EQ(t.order, digits[k - 1]);
+    EXPECT_EQ(t.embedding_order, k >= 3 ? digits[k - 2] : 0);
+    EXPECT_EQ(t.stages, k >= 3 ? digits[k - 3] : digits[k - 2]);
+    for (char ch : t.name) EXPECT_FALSE(std::isupper(static_cast<unsigned char>(ch)));
+  }
+  std::sort(ids.begin(), ids.end());
+  for (size_t i = 0; i < ids.size(); ++i)
+    EXPECT_EQ(ids[i], ARKODE_MIN_ERK_NUM + static_cast<int>(i));
+  EXPECT_EQ(find_arkode_table("VERNER_8_5_6"), nullptr);
+  EXPECT_EQ(find_arkode_table("verner_6_5"), nullptr);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Accuracy and counters
+
+TEST(Arkode, FixedStepsObservedOrderIsTheTablesOrder) {
+  // Global error C h^q: halving h divides it by 2^q. For each table the step count doubles from
+  // 10 until the error is asymptotic (below 1e-6) while the half-step error stays far above
+  // round-off (1e-12 ≫ steps · ε), so that the ratio measures truncation only. This also checks
+  // the work-around of SUNDIALS 6.4's misread last stage (solvers/arkode.cc): without it
+  // verner_8_5_6 shows order 3 and sayfy_aburub_6_3_4 order 2.
+  for (const ArkodeTable& t : arkode_tables()) {
+    SCOPED_TRACE(t.name);
+    double order = 0.0;
+    for (int steps = 10; steps <= 163840; steps *= 2) {
+      const double coarse = oscillator_error(t.name, steps);
+      if (coarse > 1e-6) continue;
+      const double fine = oscillator_error(t.name, 2 * steps);
+      ASSERT_GT(fine, 1e-12) << "steps " << steps << ": no asymptotic range above round-off";
+      order = std::log2(coarse / fine);
+      record(t.name + "_steps", steps);
+      break;
+    }
+    record(t.name + "_order", order);
+    EXPECT_GE(order, t.order - 0.25);
+    EXPECT_LE(order, t.order + 0.25);
+  }
+}
+
+TEST(Arkode, FixedStepsCountTheirStepsAndEvaluations) {
+  // F at t0 and s per step, or s − 1 for a table whose last stage is the step's end (FSAL:
+  // Dormand–Prince), reused as the next step's first. Without outputs between the ends the
+  // dense output evaluates nothing, and a second call counts the same.
+  for (const char* table : {"verner_8_5_6", "dormand_prince_7_4_5", "fehlberg_13_7_8"}) {
+    SCOPED_TRACE(table);
+    Arkode arkode(fixed(table, 37));
+    const ArkodeTable& t = *arkode.table();
+    const long per_step = t.fsal ? t.stages - 1 : t.stages;
+    const double ends[2] = {0.0, 1.0};
+    for (int call = 0; call < 2; ++call) {
+      Oscillator ode(1.0);
+      Eigen::VectorXd y = ode.exact(0.0);
+      const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
+      ASSERT_TRUE(r.ok()) << r.message;
+      EXPECT_EQ(r.steps, 37);
+      EXPECT_EQ(r.rhs_evaluations, ode.calls);
+      EXPECT_EQ(r.rhs_evaluations, 1 + per_step * 37) << "call " << call;
+      EXPECT_EQ(r.error_test_failures, 0);
+      EXPECT_EQ(r.t_reached, 1.0);
+      EXPECT_TRUE(r.message.empty());
+    }
+  }
+  EXPECT_TRUE(find_arkode_table("dormand_prince_7_4_5")->fsal);
+  EXPECT_FALSE(find_arkode_table("verner_8_5_6")->fsal);
+}
+
+TEST(Arkode, AdaptiveErrorFollowsTolerance) {
+  // With atol = rtol·1e-2 the local error per step is held near rtol; over ωt = 1.3 the global
+  // error is a modest multiple of rtol, and it falls as rtol falls.
+  for (const char* table : {"verner_8_5_6", "dormand_prince_7_4_5", "fehlberg_13_7_8"}) {
+    SCOPED_TRACE(table);
+    double previous = std::numeric_limits<double>::infinity();
+    for (double rtol : {1e-6, 1e-8, 1e-10}) {
+      Oscillator ode(1.3);
+      Arkode arkode(adaptive(rtol, 1e-2 * rtol, table));
+      Eigen::VectorXd y = ode.exact(0.0);
+      const double ends[2] = {0.0, 1.0};
+      const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
+      ASSERT_TRUE(r.ok()) << r.message;
+      const double error = (y - ode.exact(1.0)).cwiseAbs().maxCoeff();
+      record(std::string(table) + "_error_rtol_1e" +
+                 std::to_string(static_cast<int>(std::lround(std::log10(rtol)))),
+             error);
+      EXPECT_LE(error, 30.0 * rtol) << "rtol " << rtol;
+      EXPECT_LT(error, previous) << "rtol " << rtol;
+      previous = error;
+      EXPECT_EQ(r.t_reached, 1.0);
+      EXPECT_GT(r.steps, 0);
+      EXPECT_EQ(r.rhs_evaluations, ode.calls);
+      EXPECT_GE(r.rhs_evaluations, r.steps);
+    }
+  }
+}
+
+TEST(Arkode, ObserverSeesDenseOutputAndDerivative) {
+  // y' = λy: every output must match e^{λt} to the tolerance, ẏ must be λy at the reported y
+  // exactly (it is F evaluated there), and indices and times must be those asked for.
+  Eigen::VectorXd lambda(3);
+  lambda << -1.0, 0.5, -3.0;
+  for (const ArkodeOptions& o : {adaptive(1e-10, 1e-12), fixed("verner_8_5_6", 40)}) {
+    SCOPED_TRACE(o.steps > 0 ? "fixed" : "adaptive");
+    Linear ode(lambda);
+    Arkode arkode(o);
+    const std::vector<double> t_out{0.0, 0.0, 0.05, 0.3, 0.3, 0.77, 1.0, 1.0};
+    Eigen::VectorXd y = Eigen::VectorXd::Ones(3);
+    Recorder rec;
+    const IntegrationResult r = arkode.integrate(ode, t_out, y, &rec);
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_EQ(rec.times, t_out);
+    for (size_t i = 0; i < t_out.size(); ++i) {
+      EXPECT_EQ(rec.indices[i], static_cast<int>(i));
+      const Eigen::VectorXd exact = (lambda * t_out[i]).array().exp().matrix();
+      EXPECT_LE((rec.states[i] - exact).cwiseAbs().maxCoeff(), 30e-10) << "t = " << t_out[i];
+      EXPECT_EQ(rec.derivatives[i], Eigen::VectorXd(lambda.cwiseProduct(rec.states[i])));
+    }
+    EXPECT_EQ(rec.states.front(), Eigen::VectorXd(Eigen::VectorXd::Ones(3)));
+    EXPECT_EQ(rec.states.back(), y);
+  }
+}
+
+TEST(Arkode, OutputsDoNotChangeTheSteps) {
+  // ARK_NORMAL steps past each output and interpolates: the end state with outputs is, bit for
+  // bit, the one without.
+  for (const ArkodeOptions& o : {adaptive(1e-9, 1e-11), fixed("verner_8_5_6", 13)}) {
+    SCOPED_TRACE(o.steps > 0 ? "fixed" : "adaptive");
+    Oscillator ode(1.3);
+    Arkode arkode(o);
+    Eigen::VectorXd y1 = ode.exact(0.0), y2 = ode.exact(0.0);
+    const std::vector<double> ends{0.0, 2.0}, many{0.0, 0.1, 0.25, 0.7, 1.3, 1.9, 2.0};
+    Recorder rec;
+    const IntegrationResult r1 = arkode.integrate(ode, ends, y1, nullptr);
+    const IntegrationResult r2 = arkode.integrate(ode, many, y2, &rec);
+    ASSERT_TRUE(r1.ok() && r2.ok());
+    EXPECT_EQ(y1, y2);
+    EXPECT_EQ(r1.steps, r2.steps);
+  }
+}
+
+TEST(Arkode, DenseOutputBetweenStepsHasOrderMinQ5) {
+  // Outputs at 12 times that move within the steps as the step count doubles. The dense output
+  // is ARKODE's Hermite interpolant of degree min(q − 1, 4), O(h^min(q, 5)): with q = 6 the
+  // sixth order of the step ends is not carried between them (solvers/arkode.h). The
+  // error constant depends on where an output falls within its step, so the order is measured
+  // over two halvings at once (factor 4 in h).
+  for (const char* table :
+       {"verner_8_5_6", "fehlberg_13_7_8", "dormand_prince_7_4_5", "zonneveld_5_3_4"}) {
+    SCOPED_TRACE(table);
+    const int order_expected = std::min(find_arkode_table(table)->order, 5);
+    Oscillator ode(1.3);
+    const double t1 = 10.0;
+    std::vector<double> t_out{0.0};
+    for (int j = 0; j < 12; ++j) t_out.push_back(t1 * (j + 0.3) / 12);
+    t_out.push_back(t1);
+    std::vector<double> errors;
+    for (int steps = 40; steps <= 640; steps *= 2) {
+      Arkode arkode(fixed(table, steps));
+      Eigen::VectorXd y = ode.exact(0.0);
+      Recorder rec;
+      ASSERT_TRUE(arkode.integrate(ode, t_out, y, &rec).ok());
+      ASSERT_EQ(rec.times, t_out);
+      double error = 0.0;
+      for (size_t i = 1; i + 1 < t_out.size(); ++i) {
+        error = std::max(error, (rec.states[i] - ode.exact(t_out[i])).cwiseAbs().maxCoeff());
+      }
+      errors.push_back(error);
+    }
+    for (size_t k = 0; k + 2 < errors.size(); ++k) {
+      const double order = std::log2(errors[k] / errors[k + 2]) / 2.0;
+      record(std::string(table) + "_dense_order_" + std::to_string(40 << k), order);
+      EXPECT_GE(order, order_expected - 0.25) << "errors " << errors[k] << ", " << errors[k + 2];
+      EXPECT_LE(order, order_expected + 0.25) << "errors " << errors[k] << ", " << errors[k + 2];
+    }
+  }
+}
+
+TEST(Arkode, RepeatedCallsGiveIdenticalResults) {
+  // The ERKStep memory is re-initialised, not re-created, between calls: the same call must give
+  // the same bits, and a call with another system of the same size, or of another size, must
+  // not see the last one.
+  for (const ArkodeOptions& o : {adaptive(1e-9, 1e-11), fixed("verner_8_5_6", 11)}) {
+    SCOPED_TRACE(o.steps > 0 ? "fixed" : "adaptive");
+    Oscillator slow(1.0), fast(2.0);
+    Linear other(Eigen::Vector3d(-1.0, 0.5, 2.0));
+    Arkode arkode(o);
+    const double ends[2] = {0.0, 1.0};
+    Eigen::VectorXd y1 = slow.exact(0.0), y2 = fast.exact(0.0), y3 = slow.exact(0.0);
+    Eigen::VectorXd z = Eigen::VectorXd::Ones(3);
+    const IntegrationResult r1 = arkode.integrate(slow, ends, y1, nullptr);
+    const IntegrationResult r2 = arkode.integrate(fast, ends, y2, nullptr);
+    const IntegrationResult rz = arkode.integrate(other, ends, z, nullptr);
+    const IntegrationResult r3 = arkode.integrate(slow, ends, y3, nullptr);
+    ASSERT_TRUE(r1.ok() && r2.ok() && r3.ok() && rz.ok());
+    EXPECT_EQ(y1, y3);
+    EXPECT_EQ(r1.steps, r3.steps);
+    EXPECT_EQ(r1.rhs_evaluations, r3.rhs_evaluations);
+    EXPECT_LE((y2 - fast.exact(1.0)).cwiseAbs().maxCoeff(), 1e-7);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The variational equations in the state
+
+/// Integrates the paper's geodesic from q = IK(P1), v = IK(P2) − q with sensitivities.
+Eigen::VectorXd variational_end(Integrator& integrator, GeodesicOde::Sensitivity s,
+                                IntegrationResult* result = nullptr) {
+  const PaperCase c;
+  GeodesicOde ode(c.metric, s);
+  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
+  Eigen::VectorXd y(ode.dimension());
+  ode.initial_state(q0, v0, y);
+  const double ends[2] = {0.0, 1.0};
+  const IntegrationResult r = integrator.integrate(ode, ends, y, nullptr);
+  EXPECT_TRUE(r.ok()) << r.message;
+  if (result != nullptr) *result = r;
+  return y;
+}
+
+TEST(ArkodeSensitivities, AgreeWithCentralDifferencesOfTheFinalState) {
+  // Column j of S(1) is ∂x(1)/∂x(0)_j (kState) or ∂x(1)/∂v(0)_j (kVelocity). At fixed steps the
+  // variational equations integrated with x are the exact derivative of the discrete flow, so
+  // fourth-order central differences of the same flow (truncation and round-off ≈ ε^(4/5)
+  // relative) agree to kFdTol. Adaptive steps differentiate the flow of the exact equations to
+  // the tolerance: against differences of a tight integration (rtol 1e-13, noise 1e-13 / h with
+  // h = 1e-4), to 1e-6.
+  const PaperCase c;
+  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
+  GeodesicOde plain(c.metric, GeodesicOde::Sensitivity::kNone);
+  const double ends[2] = {0.0, 1.0};
+  Eigen::VectorXd x0(6);
+  x0 << q0, v0;
+  using S = GeodesicOde::Sensitivity;
+  for (const bool fixed_steps : {true, false}) {
+    Arkode arkode(fixed_steps ? fixed("verner_8_5_6", 12) : adaptive(1e-10, 1e-12));
+    Arkode tight(fixed_steps ? fixed("verner_8_5_6", 12) : adaptive(1e-13, 1e-15));
+    const auto end_state = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd out = x;
+      EXPECT_TRUE(tight.integrate(plain, ends, out, nullptr).ok());
+      return out;
+    };
+    for (S s : {S::kVelocity, S::kState}) {
+      SCOPED_TRACE(std::string(fixed_steps ? "fixed " : "adaptive ") +
+                   (s == S::kState ? "state" : "velocity"));
+      GeodesicOde ode(c.metric, s);
+      const Eigen::VectorXd y = variational_end(arkode, s);
+      double worst = 0.0;
+      for (int j = 0; j < ode.sensitivity_count(); ++j) {
+        const Eigen::VectorXd dir = Eigen::VectorXd::Unit(6, s == S::kState ? j : 3 + j);
+        Eigen::VectorXd fd;
+        if (fixed_steps) {
+          fd = tests::central_difference4(end_state, x0, dir);
+        } else {
+          const double h = 1e-4;
+          fd = (end_state(x0 + h * dir) - end_state(x0 - h * dir)) / (2 * h);
+        }
+        const Eigen::VectorXd column = y.segment(6 * (j + 1), 6);
+        worst =
+            std::max(worst, (fd - column).cwiseAbs().maxCoeff() / (1.0 + tests::max_abs(column)));
+      }
+      record(std::string(fixed_steps ? "fixed_" : "adaptive_") +
+                 (s == S::kState ? "state" : "velocity"),
+             worst);
+      EXPECT_LE(worst, fixed_steps ? tests::kFdTol : 1e-6);
+    }
+  }
+}
+
+TEST(ArkodeSensitivities, FixedStepsLeaveTheBaseStateBitwiseAlone) {
+  // Every component takes the same steps, elementwise: x integrated with its sensitivities is x
+  // integrated alone, bit for bit (what base_state_ignores_sensitivities() promises shooting).
+  // Adaptive steps are chosen on the whole state, so they make no such promise.
+  const PaperCase c;
+  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
+  Arkode arkode(fixed("verner_8_5_6", 9));
+  ASSERT_TRUE(arkode.base_state_ignores_sensitivities());
+  EXPECT_FALSE(Arkode(adaptive(1e-10, 1e-12)).base_state_ignores_sensitivities());
+  GeodesicOde plain(c.metric, GeodesicOde::Sensitivity::kNone);
+  Eigen::VectorXd x(6);
+  plain.initial_state(q0, v0, x);
+  const double ends[2] = {0.0, 1.0};
+  ASSERT_TRUE(arkode.integrate(plain, ends, x, nullptr).ok());
+  using S = GeodesicOde::Sensitivity;
+  for (S s : {S::kVelocity, S::kState}) {
+    const Eigen::VectorXd y = variational_end(arkode, s);
+    EXPECT_EQ(Eigen::VectorXd(y.head(6)), x);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The paper's case by shooting
+
+/// Shoots the paper's line and returns its largest joint error over 201 samples against the
+/// closed form IK(P1 + t (P2 − P1)).
+double paper_shooting_error(const ArkodeOptions& options, BvpResult* out = nullptr) {
+  const PaperCase c;
+  const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
+  ShootingOptions o;
+  o.tol = 1e-12;
+  std::vector<double> t(201);
+  for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / 200.0;
+  Shooting shooting(o, std::make_unique<Arkode>(options));
+  const BvpResult r = shooting.solve(BvpProblem{&c.metric, q_start, q_goal, t});
+  EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
+  double worst = std::numeric_limits<double>::infinity();
+  if (r.trajectory.q.rows() == 201) {
+    worst = 0.0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const Eigen::VectorXd exact = c.ik(kP1 + t[i] * (kP2 - kP1), "up");
+      worst = std::max(worst, (r.trajectory.q.row(static_cast<Eigen::Index>(i)).transpose() - exact)
+                                  .cwiseAbs()
+                                  .maxCoeff());
+    }
+  }
+  if (out != nullptr) *out = r;
+  return worst;
+}
+
+TEST(ArkodeShooting, PaperCaseMatchesClosedFormWithFewerEvaluationsThanRk4) {
+  // Verner's order-6 pair against RK4-50, the fewest RK4 steps whose samples are within 1e-10 of
+  // the closed form (800 right-hand sides per solve without samples, results/BENCHMARKS.md).
+  // The step ends are within 1e-10 at 5 steps (166 right-hand sides); between them the samples
+  // come from the fifth-order dense output, which needs 18 (582): 20 here, for margin. Adaptive
+  // steps hold the error test on the sensitivities too, and take more. The evaluations counted
+  // are a solve's without samples, as the benchmarks time it.
+  struct Case {
+    const char* label;
+    ArkodeOptions options;
+    double sample_tol;  ///< on every one of the 201 samples
+    long max_rhs;       ///< per solve without samples
+  };
+  const Case cases[] = {{"fixed_5", fixed("verner_8_5_6", 5), 1e-7, 200},
+                        {"fixed_20", fixed("verner_8_5_6", 20), 1e-10, 700},
+                        {"adaptive_1e-10", adaptive(1e-10, 1e-12), 1e-10, 1200}};
+  const PaperCase paper;
+  const Eigen::VectorXd q_start = paper.ik(kP1, "up"), q_goal = paper.ik(kP2, "up");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.label);
+    BvpResult r;
+    const double error = paper_shooting_error(c.options, &r);
+    ShootingOptions o;
+    o.tol = 1e-10;  // the benchmarks' tol
+    Shooting shooting(o, std::make_unique<Arkode>(c.options));
+    const BvpResult timed = shooting.solve(BvpProblem{&paper.metric, q_start, q_goal, {}});
+    ASSERT_EQ(timed.status, SolveStatus::kConverged) << timed.message;
+    record(std::string(c.label) + "_worst_q", error);
+    record(std::string(c.label) + "_iterations", timed.iterations);
+    record(std::string(c.label) + "_rhs_evaluations", static_cast<double>(timed.rhs_evaluations));
+    record(std::string(c.label) + "_integrator_steps", timed.statistics.at("integrator_steps"));
+    EXPECT_LE(error, c.sample_tol);
+    EXPECT_LE(timed.rhs_evaluations, c.max_rhs);
+    if (c.options.steps == 5) {
+      // The samples at the step ends t = k / 5 (every 40th) are the integrated states.
+      double worst_end = 0.0;
+      for (int i = 0; i <= 200; i += 40) {
+        const Eigen::VectorXd exact = paper.ik(kP1 + (i / 200.0) * (kP2 - kP1), "up");
+        worst_end =
+            std::max(worst_end, (r.trajectory.q.row(i).transpose() - exact).cwiseAbs().maxCoeff());
+      }
+      record("fixed_5_worst_q_at_step_ends", worst_end);
+      EXPECT_LE(worst_end, 1e-10);
+    }
+  }
+}
+
+TEST(ArkodeShooting, RepeatedSolvesAreIdentical) {
+  // The solver's ERKStep memories serve the variational shots, the plain shots (fixed steps)
+  // and the sampling pass; nothing of one solve may leak into the next.
+  for (const ArkodeOptions& options : {adaptive(1e-10, 1e-12), fixed("verner_8_5_6", 10)}) {
+    const PaperCase c;
+    const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
+    ShootingOptions o;
+    o.tol = 1e-12;
+    Shooting shooting(o, std::make_unique<Arkode>(options));
+    const BvpProblem problem{&c.metric, q_start, q_goal, {0.0, 0.25, 0.5, 1.0}};
+    const BvpResult first = shooting.solve(problem);
+    const BvpResult second = shooting.solve(problem);
+    ASSERT_EQ(first.status, SolveStatus::kConverged) << first.message;
+    EXPECT_EQ(second.status, first.status);
+    EXPECT_EQ(second.iterations, first.iterations);
+    EXPECT_EQ(second.rhs_evaluations, first.rhs_evaluations);
+    EXPECT_EQ(second.initial_velocity, first.initial_velocity);
+    EXPECT_EQ(second.trajectory.q, first.trajectory.q);
+    EXPECT_EQ(second.trajectory.qdd, first.trajectory.qdd);
+  }
+}
+
+TEST(ArkodeShooting, SingularMetricOnThePathIsReported) {
+  // The straight task line from P1 radially outwards at speed 3 reaches the workspace boundary
+  // (the stretched arm θ3 = 0, where G is singular) at t ≈ 0.05 (see the CVODE test of the same
+  // name for the raised threshold). Adaptive steps shrink onto it until the metric refuses a
+  // stage: a singular metric. Fixed steps may step across it, a stage state overflowing first:
+  // then a failure that says where, never NaN.
+  PaperCase c;
+  c.metric.set_singular_rcond(1e-6);
+  const Eigen::Vector3d out = (kP1 - c.robot.shoulder()).normalized();
+  const Eigen::VectorXd q_start = c.ik(kP1, "up");
+  TaskJet jet;
+  c.robot.task_map().evaluate(q_start, jet);
+  ShootingOptions o;
+  o.initial_velocity = Eigen::Matrix3d(jet.J).partialPivLu().solve(3.0 * out);
+  o.max_iterations = 3;
+  for (const ArkodeOptions& options : {adaptive(1e-10, 1e-12), fixed("verner_8_5_6", 400)}) {
+    SCOPED_TRACE(options.steps > 0 ? "fixed" : "adaptive");
+    Shooting shooting(o, std::make_unique<Arkode>(options));
+    const BvpResult r = shooting.solve(BvpProblem{&c.metric, q_start, c.ik(kP2, "up"), {}});
+    if (options.steps == 0) {
+      EXPECT_EQ(r.status, SolveStatus::kSingularMetric) << r.message;
+      EXPECT_NE(r.message.find("singular"), std::string::npos) << r.message;
+    } else {
+      EXPECT_NE(r.status, SolveStatus::kConverged) << r.message;
+      EXPECT_NE(r.message.find("non-finite at t = 0.05"), std::string::npos) << r.message;
+    }
+    EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
+    EXPECT_FALSE(std::isnan(r.boundary_error));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Failures
+
+TEST(ArkodeFailure, TooMuchWorkNamesTheFlag) {
+  Oscillator ode(1.0);
+  ArkodeOptions o = adaptive(1e-10, 1e-12);
+  o.max_steps = 5;
+  Arkode arkode(o);
+  Eigen::VectorXd y = ode.exact(0.0);
+  const double ends[2] = {0.0, 1.0};
+  const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
+  EXPECT_EQ(r.status, IntegrationStatus::kStepFailed);
+  EXPECT_NE(r.message.find("ARK_TOO_MUCH_WORK"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("max_steps 5"), std::string::npos) << r.message;
+  EXPECT_GT(r.t_reached, 0.0);
+  EXPECT_LT(r.t_reached, 1.0);
+  EXPECT_EQ(r.steps, 5);
+  // y is the state at t_reached, to the tolerance.
+  EXPECT_LE((y - ode.exact(r.t_reached)).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(ArkodeFailure, RightHandSideFailuresNameTheFlag) {
+  struct Case {
+    double t_fail;
+    int code;
+    IntegrationStatus status;
+    const char* flag;
+  };
+  // ERKStep gives up on any failure of F, recoverable or not: at t0 (the first F) with
+  // ARK_RHSFUNC_FAIL, in a stage with ARK_RHSFUNC_FAIL (< 0) or ARK_UNREC_RHSFUNC_ERR (> 0).
+  const Case cases[] = {
+      {-1.0, -1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
+      {0.5, -1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
+      {-1.0, 1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
+      {0.5, 1, IntegrationStatus::kRhsFailed, "ARK_UNREC_RHSFUNC_ERR"},
+      {-1.0, 0, IntegrationStatus::kNonFinite, "ARK_RHSFUNC_FAIL"},
+      {0.5, 0, IntegrationStatus::kNonFinite, "ARK_UNREC_RHSFUNC_ERR"},
+  };
+  for (const Case& c : cases) {
+    for (const ArkodeOptions& o : {adaptive(1e-8, 1e-10), fixed("verner_8_5_6", 7)}) {
+      SCOPED_TRACE(std::string(o.steps > 0 ? "fixed " : "adaptive ") + c.flag + " code " +
+                   std::to_string(c.code) + " after " + std::to_string(c.t_fail));
+      FailsLater ode(c.t_fail, c.code);
+      Arkode arkode(o);
+      Eigen::VectorXd y = Eigen::VectorXd::Ones(1);
+      const double ends[2] = {0.0, 1.0};
+      const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
+      EXPECT_EQ(r.status, c.status) << r.message;
+      EXPECT_NE(r.message.find(c.flag), std::string::npos) << r.message;
+      EXPECT_NE(r.message.find("t = "), std::string::npos) << r.message;
+      EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
+      EXPECT_LE(r.t_reached, std::max(c.t_fail, 0.0));
+      EXPECT_TRUE(y.allFinite());
+      if (c.t_fail > 0.0) EXPECT_LE(std::abs(y[0] - std::exp(-r.t_reached)), 1e-7);
+    }
+  }
+}
+
+TEST(ArkodeFailure, FailureInsideTheDenseOutputIsReported) {
+  // The dense output (degree 4) evaluates F once inside the step it interpolates in, and ARKODE
+  // ignores a failure there: the integrator must catch it. With 4 steps of h = 0.25 the output
+  // at t = 0.6 is interpolated after the third step: F for the output at t0, ARKODE's at t0, 8
+  // per step (Verner's stages), then the interpolant's, call 2 + 3·8 + 1, which fails here.
+  class FailsOnCall final : public OdeSystem {
+   public:
+    explicit FailsOnCall(long n) : n_(n) {}
+    int dimension() const override { return 1; }
+    int rhs(double, VecIn y, VecOut ydot) override {
+      ydot = -y;
+      return ++calls_ == n_ ? -3 : 0;
+    }
+
+   private:
+    long n_, calls_ = 0;
+  };
+  const long n = 2 + 3 * 8 + 1;
+  FailsOnCall ode(n);
+  Arkode arkode(fixed("verner_8_5_6", 4));
+  ASSERT_EQ(arkode.table()->stages, 8);
+  Eigen::VectorXd y = Eigen::VectorXd::Ones(1);
+  const std::vector<double> t_out{0.0, 0.6, 1.0};
+  Recorder rec;
+  const IntegrationResult r = arkode.integrate(ode, t_out, y, &rec);
+  EXPECT_EQ(r.status, IntegrationStatus::kRhsFailed) << r.message;
+  EXPECT_NE(r.message.find("code -3"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("dense output at output t = 0.6"), std::string::npos) << r.message;
+  EXPECT_EQ(r.rhs_evaluations, n);
+  EXPECT_EQ(rec.times.size(), 1u) << "nothing is reported from a failed interpolation";
+}
+
+TEST(ArkodeFailure, InvalidOptionsNameTheField) {
+  const auto make = [](const char* text) {
+    const nlohmann::json node = nlohmann::json::parse(text);
+    Params params(node, "integrator", nullptr);
+    auto integrator = Arkode::from_params(params);
+    params.finish();
+    return integrator;
+  };
+  const auto expect_error = [&](const char* text, const std::string& field,
+                                const std::string& says = "") {
+    try {
+      make(text);
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.path(), field) << e.what();
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"rtol": -1})", "integrator.rtol");
+  expect_error(R"({"rtol": 0})", "integrator.rtol");
+  expect_error(R"({"rtol": "tight"})", "integrator.rtol");
+  expect_error(R"({"atol": 0})", "integrator.atol");
+  expect_error(R"({"max_steps": 0})", "integrator.max_steps");
+  expect_error(R"({"steps": -1})", "integrator.steps");
+  expect_error(R"({"steps": 2.5})", "integrator.steps");
+  expect_error(R"({"steps": 10, "rtol": 1e-8})", "integrator.rtol", "not both");
+  expect_error(R"({"steps": 10, "atol": 1e-8})", "integrator.atol", "not both");
+  expect_error(R"({"steps": 10, "max_steps": 100})", "integrator.max_steps", "not both");
+  // An unknown table lists every one ARKODE has.
+  expect_error(R"({"table": "verner_6_5"})", "integrator.table", "verner_8_5_6");
+  expect_error(R"({"table": "VERNER_8_5_6"})", "integrator.table", "fehlberg_13_7_8");
+  expect_error(R"({"table": "ARKODE_VERNER_8_5_6"})", "integrator.table", "knoth_wolke_3_3");
+  expect_error(R"({"table": 3})", "integrator.table");
+  // Knoth–Wolke has no embedding: fixed steps only.
+  expect_error(R"({"table": "knoth_wolke_3_3"})", "integrator.table", "embedded");
+  expect_error(R"({"method": "adams"})", "integrator.method");
+
+  const auto defaults = make("{}");
+  const auto& a = dynamic_cast<const Arkode&>(*defaults);
+  EXPECT_EQ(a.options().table, "verner_8_5_6");
+  EXPECT_EQ(a.options().steps, 0);
+  EXPECT_EQ(a.options().rtol, 1e-10);
+  EXPECT_EQ(a.options().atol, 1e-12);
+  EXPECT_EQ(a.options().max_steps, 100000);
+  EXPECT_FALSE(a.base_state_ignores_sensitivities());
+  EXPECT_EQ(a.table()->order, 6);
+  const auto good = make(R"({"table": "knoth_wolke_3_3", "steps": 40})");
+  const auto& b = dynamic_cast<const Arkode&>(*good);
+  EXPECT_EQ(b.options().table, "knoth_wolke_3_3");
+  EXPECT_EQ(b.options().steps, 40);
+  EXPECT_TRUE(b.base_state_ignores_sensitivities());
+  // Every installed table is accepted, and the registry knows the integrator.
+  for (const ArkodeTable& t : arkode_tables()) {
+    const std::string text = R"({"table": ")" + t.name + R"(", "steps": 4})";
+    EXPECT_NO_THROW(make(text.c_str())) << t.name;
+  }
+  const nlohmann::json node = nlohmann::json::parse(R"({"table": "dormand_prince_7_4_5"})");
+  Params params(node, "integrator", nullptr);
+  const auto registered = integrator_registry().find("arkode", "integrator.type").make(params);
+  EXPECT_EQ(registered->name(), "arkode");
+}
+
+TEST(ArkodeFailure, InvalidArgumentsAreStatuses) {
+  Oscillator ode(1.0);
+  Arkode arkode(adaptive(1e-8, 1e-10));
+  Eigen::VectorXd y = ode.exact(0.0);
+  const double one[1] = {0.0};
+  const double backwards[2] = {1.0, 0.0};
+  const double unsorted[3] = {0.0, 0.7, 0.5};
+  EXPECT_EQ(arkode.integrate(ode, one, y, nullptr).status, IntegrationStatus::kStepFailed);
+  EXPECT_EQ(arkode.integrate(ode, backwards, y, nullptr).status, IntegrationStatus::kStepFailed);
+  Recorder rec;
+  EXPECT_EQ(arkode.integrate(ode, unsorted, y, &rec).status, IntegrationStatus::kStepFailed);
+  EXPECT_TRUE(rec.times.empty());
+  Eigen::VectorXd wrong = Eigen::VectorXd::Zero(3);
+  const double ends[2] = {0.0, 1.0};
+  EXPECT_EQ(arkode.integrate(ode, ends, wrong, nullptr).status, IntegrationStatus::kStepFailed);
+  Eigen::VectorXd nan = ode.exact(0.0);
+  nan[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(arkode.integrate(ode, ends, nan, nullptr).status, IntegrationStatus::kNonFinite);
+  // Options built by hand are checked too: a status, not an abort.
+  ArkodeOptions bad;
+  bad.table = "no_such_table";
+  Arkode invalid(bad);
+  EXPECT_EQ(invalid.table(), nullptr);
+  const IntegrationResult r = invalid.integrate(ode, ends, y, nullptr);
+  EXPECT_EQ(r.status, IntegrationStatus::kStepFailed);
+  EXPECT_NE(r.message.find("table"), std::string::npos) << r.message;
+  EXPECT_EQ(ode.calls, 0);
+}
+
+}  // namespace
+}  // namespace geo
