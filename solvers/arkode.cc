@@ -2,15 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iterator>
+#include <optional>
 #include <sstream>
-#include <type_traits>
+#include <string>
 
 #include <arkode/arkode.h>
 #include <arkode/arkode_butcher_erk.h>
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>
+
+#include "solvers/sundials_support.h"
 
 namespace geo {
 
@@ -43,13 +45,10 @@ constexpr TableName kTableNames[] = {
 static_assert(std::size(kTableNames) == ARKODE_MAX_ERK_NUM - ARKODE_MIN_ERK_NUM + 1,
               "kTableNames must list every ARKODE_ERKTableID");
 
-// Owners of the SUNDIALS objects: each is released exactly once, whatever path leaves.
-struct ContextFree {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
-};
-struct VectorFree {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
+using sundials::view;
+
+// Owners of the ARKODE objects (sundials_support.h has the context's and a vector's): each is
+// released exactly once, whatever path leaves.
 struct MemoryFree {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
@@ -59,10 +58,7 @@ struct TableFree {
 
 /// The name of an ARKODE return flag ("ARK_TOO_MUCH_WORK"); ARKODE allocates it for the caller.
 std::string flag_name(int flag) {
-  char* name = ERKStepGetReturnFlagName(flag);
-  std::string text = name != nullptr ? name : "ARK_UNKNOWN";
-  std::free(name);
-  return text;
+  return sundials::take_flag_name(ERKStepGetReturnFlagName(flag), "ARK_UNKNOWN");
 }
 
 bool is_rhs_failure(int flag) {
@@ -75,11 +71,6 @@ bool is_rhs_failure(int flag) {
     default:
       return false;
   }
-}
-
-/// The data of a serial vector (every vector here is one), without a call per access.
-Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
-  return {NV_DATA_S(v), static_cast<Eigen::Index>(NV_LENGTH_S(v))};
 }
 
 /// SUNDIALS 6.4's ERKStep takes the last stage's F for F(t_{n+1}, y_{n+1}) whenever c_s = 1
@@ -206,14 +197,14 @@ bool ArkodeOptions::IsValid(std::string* error) const {
 struct Arkode::Instance {
   int n = 0;  // state dimension
   // Declared in the order of construction, so destruction runs in the reverse.
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> y;      // the state
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> dense;  // dense output
+  sundials::VectorPtr y;      // the state
+  sundials::VectorPtr dense;  // dense output
   std::unique_ptr<void, MemoryFree> mem;
 };
 
 struct Arkode::Workspace {
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> ctx;  // outlives the instances
-  std::vector<std::unique_ptr<Instance>> instances;                     // most recently used last
+  sundials::ContextPtr ctx;                          // outlives the instances
+  std::vector<std::unique_ptr<Instance>> instances;  // most recently used last
 };
 
 /// The SUNDIALS callbacks; user_data is the Arkode integrator.
@@ -221,11 +212,7 @@ struct Arkode::Callbacks {
   /// A non-finite state or derivative is reported as recoverable, which ERKStep turns into a
   /// named failure; the flag says why.
   static int reject_non_finite(Arkode& self, double t) {
-    if (!self.non_finite_) {
-      self.non_finite_ = true;
-      self.non_finite_t_ = t;
-    }
-    return 1;
+    return sundials::reject_non_finite(self.non_finite_, self.non_finite_t_, t);
   }
 
   static int rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
@@ -254,9 +241,7 @@ struct Arkode::Callbacks {
                     void* user_data) {
     if (code == ARK_WARNING) return;  // nothing ends on a warning; errors are kept for messages
     Arkode& self = *static_cast<Arkode*>(user_data);
-    self.last_error_.assign(module != nullptr ? module : "ARKODE");
-    self.last_error_.append(function != nullptr ? std::string("::") + function : "");
-    self.last_error_.append(": ").append(msg != nullptr ? msg : "");
+    sundials::record_error(self.last_error_, "ARKODE", module, function, msg);
   }
 };
 
@@ -301,9 +286,8 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
     return instances.back().get();
   }
   auto fail = [&](const char* what, int flag = 0) -> Instance* {
-    message = std::string("ARKODE set-up failed: ") + what;
-    if (flag != 0) message += " returned " + flag_name(flag);
-    if (!last_error_.empty()) message += " (" + last_error_ + ")";
+    message =
+        sundials::setup_failure("ARKODE", what, flag != 0 ? flag_name(flag) : "", last_error_);
     return nullptr;
   };
   if (!ws.ctx) {
@@ -365,26 +349,20 @@ IntegrationResult Arkode::integrate(OdeSystem& ode, std::span<const double> t_ou
   IntegrationResult result;
   result.t_reached = t_out.empty() ? 0.0 : t_out.front();
   const int n = ode.dimension();
-  std::ostringstream msg;
   if (!invalid_.empty()) {
-    msg << "arkode: invalid options: " << invalid_;
-  } else if (t_out.size() < 2 || !(t_out.back() > t_out.front())) {
-    msg << "arkode needs at least two increasing output times";
-  } else if (y.size() != n || n < 1) {
-    msg << "arkode: state of size " << y.size() << " for a system of dimension " << n;
-  }
-  for (size_t i = 1; i < t_out.size() && msg.tellp() == 0; ++i) {
-    if (!(t_out[i] >= t_out[i - 1])) msg << "arkode: output times must not decrease";
-  }
-  if (msg.tellp() != 0) {
     result.status = IntegrationStatus::kStepFailed;
-    result.message = msg.str();
+    result.message = "arkode: invalid options: " + invalid_;
     return result;
   }
-  if (!y.allFinite()) {
-    result.status = IntegrationStatus::kNonFinite;
-    result.message = "arkode: the initial state is not finite";
-    return result;
+  std::string size_error;
+  if (y.size() != n || n < 1) {
+    std::ostringstream msg;
+    msg << "arkode: state of size " << y.size() << " for a system of dimension " << n;
+    size_error = msg.str();
+  }
+  if (std::optional<IntegrationResult> rejected =
+          sundials::reject_call("arkode", t_out, size_error, y)) {
+    return std::move(*rejected);
   }
 
   ode_ = &ode;
@@ -409,10 +387,8 @@ IntegrationResult Arkode::integrate(OdeSystem& ode, std::span<const double> t_ou
   auto state = view(in->y.get());
   state = y;
   const auto setup_failed = [&](const char* what, int flag) {
-    std::string text =
-        std::string("ARKODE set-up failed: ") + what + " returned " + flag_name(flag);
-    if (!last_error_.empty()) text += " (" + last_error_ + ")";
-    return failed(IntegrationStatus::kStepFailed, text);
+    return failed(IntegrationStatus::kStepFailed,
+                  sundials::setup_failure("ARKODE", what, flag_name(flag), last_error_));
   };
   int flag = ERKStepReInit(mem, &Callbacks::rhs, t0, in->y.get());
   if (flag != ARK_SUCCESS) return setup_failed("ERKStepReInit", flag);
@@ -437,24 +413,8 @@ IntegrationResult Arkode::integrate(OdeSystem& ode, std::span<const double> t_ou
   // Reports the state `at` of output `index` with F there, evaluated for the observer.
   auto ydot = ydot_.head(n);
   const auto report = [&](size_t index, double t, VecIn at) {
-    const int code = ode.rhs(t, at, ydot);
-    ++rhs_calls_;
-    if (code != 0) {
-      std::ostringstream text;
-      text << "right-hand side failed (code " << code << ") at output t = " << t;
-      result.status = IntegrationStatus::kRhsFailed;
-      result.message = text.str();
-      return false;
-    }
-    if (!ydot.allFinite()) {
-      std::ostringstream text;
-      text << "right-hand side became non-finite at output t = " << t;
-      result.status = IntegrationStatus::kNonFinite;
-      result.message = text.str();
-      return false;
-    }
-    observer->at(static_cast<int>(index), t, at, ydot);
-    return true;
+    return sundials::report_output(ode, *observer, static_cast<int>(index), t, at, ydot, rhs_calls_,
+                                   result);
   };
   // A failure of F seen by the callback, or ARKODE's flag, as a status and message: in the step
   // from t (interpolating = false) or in the dense output at output t.

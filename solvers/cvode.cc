@@ -1,8 +1,9 @@
 #include "solvers/cvode.h"
 
 #include <cmath>
-#include <cstdlib>
+#include <optional>
 #include <sstream>
+#include <string>
 #include <type_traits>
 
 #include <cvodes/cvodes.h>
@@ -10,17 +11,16 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "solvers/sundials_support.h"
+
 namespace geo {
 
 namespace {
 
-// Owners of the SUNDIALS objects: each is released exactly once, whatever path leaves.
-struct ContextFree {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
-};
-struct VectorFree {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
+using sundials::view;
+
+// Owners of the CVODES objects (sundials_support.h has the context's and a vector's): each is
+// released exactly once, whatever path leaves.
 struct VectorArrayFree {
   int count = 0;
   void operator()(N_Vector* vs) const { N_VDestroyVectorArray(vs, count); }
@@ -37,10 +37,7 @@ struct MemoryFree {
 
 /// The name of a CVODE return flag ("CV_TOO_MUCH_WORK"); CVODE allocates it for the caller.
 std::string flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string text = name != nullptr ? name : "CV_UNKNOWN";
-  std::free(name);
-  return text;
+  return sundials::take_flag_name(CVodeGetReturnFlagName(flag), "CV_UNKNOWN");
 }
 
 bool is_rhs_failure(int flag) {
@@ -59,10 +56,6 @@ bool is_rhs_failure(int flag) {
   }
 }
 
-Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
-  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
-}
-
 /// The corrector of the sensitivities. Staggered: the state's Newton iteration converges
 /// first, without touching the sensitivities, and only then is the (linear) sensitivity system
 /// solved with the same iteration matrix; the simultaneous corrector would evaluate the
@@ -75,8 +68,8 @@ struct Cvode::Instance {
   int m = 0;  // base dimension
   int k = 0;  // sensitivities
   // Declared in the order of construction, so destruction runs in the reverse.
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextFree> ctx;
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorFree> x;
+  sundials::ContextPtr ctx;
+  sundials::VectorPtr x;
   std::unique_ptr<N_Vector, VectorArrayFree> s;
   std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixFree> A;
   std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverFree> ls;
@@ -88,11 +81,7 @@ struct Cvode::Callbacks {
   /// A non-finite derivative (or state) is reported as recoverable: a smaller step may avoid
   /// the overflow, and CVODE gives up with a named flag when it does not.
   static int reject_non_finite(Cvode& self, double t) {
-    if (!self.non_finite_) {
-      self.non_finite_ = true;
-      self.non_finite_t_ = t;
-    }
-    return 1;
+    return sundials::reject_non_finite(self.non_finite_, self.non_finite_t_, t);
   }
 
   static int rhs(double t, N_Vector x, N_Vector xdot, void* user_data) {
@@ -142,9 +131,7 @@ struct Cvode::Callbacks {
   static void error(int /*code*/, const char* module, const char* function, char* msg,
                     void* user_data) {
     Cvode& self = *static_cast<Cvode*>(user_data);
-    self.last_error_.assign(module != nullptr ? module : "CVODES");
-    self.last_error_.append(function != nullptr ? std::string("::") + function : "");
-    self.last_error_.append(": ").append(msg != nullptr ? msg : "");
+    sundials::record_error(self.last_error_, "CVODES", module, function, msg);
   }
 };
 
@@ -192,9 +179,7 @@ bool Cvode::prepare(int m, int k, std::string& message) {
   if (instance_ && instance_->m == m && k == 0) return true;
   instance_.reset();
   auto fail = [&](const char* what, int flag = 0) {
-    message = std::string("CVODE set-up failed: ") + what;
-    if (flag != 0) message += " returned " + flag_name(flag);
-    if (!last_error_.empty()) message += " (" + last_error_ + ")";
+    message = sundials::setup_failure("CVODE", what, flag != 0 ? flag_name(flag) : "", last_error_);
     return false;
   };
   auto in = std::make_unique<Instance>();
@@ -276,25 +261,16 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   IntegrationResult result;
   result.t_reached = t_out.empty() ? 0.0 : t_out.front();
   const int n = ode.dimension(), k = ode.sensitivity_count(), m = ode.base_dimension();
-  std::ostringstream msg;
-  if (t_out.size() < 2 || !(t_out.back() > t_out.front())) {
-    msg << "cvode needs at least two increasing output times";
-  } else if (y.size() != n || m * (k + 1) != n || m < 1) {
+  std::string size_error;
+  if (y.size() != n || m * (k + 1) != n || m < 1) {
+    std::ostringstream msg;
     msg << "cvode: state of size " << y.size() << " for a system of dimension " << n << " with "
         << k << " sensitivities";
+    size_error = msg.str();
   }
-  for (size_t i = 1; i < t_out.size() && msg.tellp() == 0; ++i) {
-    if (!(t_out[i] >= t_out[i - 1])) msg << "cvode: output times must not decrease";
-  }
-  if (msg.tellp() != 0) {
-    result.status = IntegrationStatus::kStepFailed;
-    result.message = msg.str();
-    return result;
-  }
-  if (!y.allFinite()) {
-    result.status = IntegrationStatus::kNonFinite;
-    result.message = "cvode: the initial state is not finite";
-    return result;
+  if (std::optional<IntegrationResult> rejected =
+          sundials::reject_call("cvode", t_out, size_error, y)) {
+    return std::move(*rejected);
   }
 
   ode_ = &ode;
@@ -323,9 +299,8 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   for (int i = 0; i < k; ++i) view(in.s.get()[i]) = y.segment((i + 1) * m, m);
 
   const auto setup_failed = [&](const char* what, int flag) {
-    std::string text = std::string("CVODE set-up failed: ") + what + " returned " + flag_name(flag);
-    if (!last_error_.empty()) text += " (" + last_error_ + ")";
-    return failed(IntegrationStatus::kStepFailed, text);
+    return failed(IntegrationStatus::kStepFailed,
+                  sundials::setup_failure("CVODE", what, flag_name(flag), last_error_));
   };
   int flag = CVodeReInit(mem, t0, in.x.get());
   if (flag != CV_SUCCESS) return setup_failed("CVodeReInit", flag);
@@ -345,24 +320,8 @@ IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out
   // y = (x, s_1..s_k) at the current output; ẏ from the system's rhs for the observer.
   auto ydot = ydot_full_.head(n);
   const auto report = [&](size_t index, double t) {
-    const int code = ode.rhs(t, y, ydot);
-    ++rhs_calls_;
-    if (code != 0) {
-      std::ostringstream text;
-      text << "right-hand side failed (code " << code << ") at output t = " << t;
-      result.status = IntegrationStatus::kRhsFailed;
-      result.message = text.str();
-      return false;
-    }
-    if (!ydot.allFinite()) {
-      std::ostringstream text;
-      text << "right-hand side became non-finite at output t = " << t;
-      result.status = IntegrationStatus::kNonFinite;
-      result.message = text.str();
-      return false;
-    }
-    observer->at(static_cast<int>(index), t, y, ydot);
-    return true;
+    return sundials::report_output(ode, *observer, static_cast<int>(index), t, y, ydot, rhs_calls_,
+                                   result);
   };
 
   size_t next = 0;

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "integrator_test_support.h"
 #include "solvers/arkode.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
@@ -27,10 +28,23 @@
 namespace geo {
 namespace {
 
+using tests::check_observer_on_linear;
+using tests::check_oscillator_error;
+using tests::check_repeated_calls;
+using tests::check_repeated_solves_identical;
+using tests::check_rhs_failure;
+using tests::check_too_much_work;
 using tests::kP1;
 using tests::kP2;
+using tests::Linear;
+using tests::Oscillator;
+using tests::paper_line_error;
 using tests::PaperCase;
 using tests::record;
+using tests::Recorder;
+using tests::RhsFailureCase;
+using tests::sample_times;
+using tests::variational_end;
 
 ArkodeOptions fixed(const std::string& table, int steps) {
   ArkodeOptions o;
@@ -46,70 +60,6 @@ ArkodeOptions adaptive(double rtol, double atol, const std::string& table = "ver
   o.atol = atol;
   return o;
 }
-
-/// x'' = −ω² x as y = (x, x'); y(t) = (cos ωt, −ω sin ωt) from y(0) = (1, 0).
-class Oscillator final : public OdeSystem {
- public:
-  explicit Oscillator(double omega) : omega_(omega) {}
-  int dimension() const override { return 2; }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ++calls;
-    ydot[0] = y[1];
-    ydot[1] = -omega_ * omega_ * y[0];
-    return 0;
-  }
-  Eigen::Vector2d exact(double t) const {
-    return Eigen::Vector2d(std::cos(omega_ * t), -omega_ * std::sin(omega_ * t));
-  }
-  long calls = 0;
-
- private:
-  double omega_;
-};
-
-/// y' = λ y componentwise.
-class Linear final : public OdeSystem {
- public:
-  explicit Linear(Eigen::VectorXd lambda) : lambda_(std::move(lambda)) {}
-  int dimension() const override { return static_cast<int>(lambda_.size()); }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ydot = lambda_.cwiseProduct(y);
-    return 0;
-  }
-
- private:
-  Eigen::VectorXd lambda_;
-};
-
-/// y' = −y until t_fail, then the right-hand side returns `code` (or NaN when code is 0).
-class FailsLater final : public OdeSystem {
- public:
-  FailsLater(double t_fail, int code) : t_fail_(t_fail), code_(code) {}
-  int dimension() const override { return 1; }
-  int rhs(double t, VecIn y, VecOut ydot) override {
-    ydot = -y;
-    if (t <= t_fail_) return 0;
-    if (code_ == 0) ydot[0] = std::numeric_limits<double>::quiet_NaN();
-    return code_;
-  }
-
- private:
-  double t_fail_;
-  int code_;
-};
-
-class Recorder final : public OdeObserver {
- public:
-  void at(int index, double t, VecIn y, VecIn ydot) override {
-    indices.push_back(index);
-    times.push_back(t);
-    states.emplace_back(y);
-    derivatives.emplace_back(ydot);
-  }
-  std::vector<int> indices;
-  std::vector<double> times;
-  std::vector<Eigen::VectorXd> states, derivatives;
-};
 
 /// The error at t1 = 10 of `steps` fixed steps of `table` on the oscillator (ω = 1.3).
 double oscillator_error(const std::string& table, int steps, IntegrationResult* result = nullptr) {
@@ -223,21 +173,8 @@ TEST(Arkode, AdaptiveErrorFollowsTolerance) {
     for (double rtol : {1e-6, 1e-8, 1e-10}) {
       Oscillator ode(1.3);
       Arkode arkode(adaptive(rtol, 1e-2 * rtol, table));
-      Eigen::VectorXd y = ode.exact(0.0);
-      const double ends[2] = {0.0, 1.0};
-      const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
-      ASSERT_TRUE(r.ok()) << r.message;
-      const double error = (y - ode.exact(1.0)).cwiseAbs().maxCoeff();
-      record(std::string(table) + "_error_rtol_1e" +
-                 std::to_string(static_cast<int>(std::lround(std::log10(rtol)))),
-             error);
-      EXPECT_LE(error, 30.0 * rtol) << "rtol " << rtol;
-      EXPECT_LT(error, previous) << "rtol " << rtol;
-      previous = error;
-      EXPECT_EQ(r.t_reached, 1.0);
-      EXPECT_GT(r.steps, 0);
-      EXPECT_EQ(r.rhs_evaluations, ode.calls);
-      EXPECT_GE(r.rhs_evaluations, r.steps);
+      IntegrationResult r;
+      ASSERT_NO_FATAL_FAILURE(check_oscillator_error(arkode, ode, rtol, table, previous, r));
     }
   }
 }
@@ -251,20 +188,7 @@ TEST(Arkode, ObserverSeesDenseOutputAndDerivative) {
     SCOPED_TRACE(o.steps > 0 ? "fixed" : "adaptive");
     Linear ode(lambda);
     Arkode arkode(o);
-    const std::vector<double> t_out{0.0, 0.0, 0.05, 0.3, 0.3, 0.77, 1.0, 1.0};
-    Eigen::VectorXd y = Eigen::VectorXd::Ones(3);
-    Recorder rec;
-    const IntegrationResult r = arkode.integrate(ode, t_out, y, &rec);
-    ASSERT_TRUE(r.ok()) << r.message;
-    ASSERT_EQ(rec.times, t_out);
-    for (size_t i = 0; i < t_out.size(); ++i) {
-      EXPECT_EQ(rec.indices[i], static_cast<int>(i));
-      const Eigen::VectorXd exact = (lambda * t_out[i]).array().exp().matrix();
-      EXPECT_LE((rec.states[i] - exact).cwiseAbs().maxCoeff(), 30e-10) << "t = " << t_out[i];
-      EXPECT_EQ(rec.derivatives[i], Eigen::VectorXd(lambda.cwiseProduct(rec.states[i])));
-    }
-    EXPECT_EQ(rec.states.front(), Eigen::VectorXd(Eigen::VectorXd::Ones(3)));
-    EXPECT_EQ(rec.states.back(), y);
+    check_observer_on_linear(arkode, ode, {0.0, 0.0, 0.05, 0.3, 0.3, 0.77, 1.0, 1.0});
   }
 }
 
@@ -332,38 +256,12 @@ TEST(Arkode, RepeatedCallsGiveIdenticalResults) {
     Oscillator slow(1.0), fast(2.0);
     Linear other(Eigen::Vector3d(-1.0, 0.5, 2.0));
     Arkode arkode(o);
-    const double ends[2] = {0.0, 1.0};
-    Eigen::VectorXd y1 = slow.exact(0.0), y2 = fast.exact(0.0), y3 = slow.exact(0.0);
-    Eigen::VectorXd z = Eigen::VectorXd::Ones(3);
-    const IntegrationResult r1 = arkode.integrate(slow, ends, y1, nullptr);
-    const IntegrationResult r2 = arkode.integrate(fast, ends, y2, nullptr);
-    const IntegrationResult rz = arkode.integrate(other, ends, z, nullptr);
-    const IntegrationResult r3 = arkode.integrate(slow, ends, y3, nullptr);
-    ASSERT_TRUE(r1.ok() && r2.ok() && r3.ok() && rz.ok());
-    EXPECT_EQ(y1, y3);
-    EXPECT_EQ(r1.steps, r3.steps);
-    EXPECT_EQ(r1.rhs_evaluations, r3.rhs_evaluations);
-    EXPECT_LE((y2 - fast.exact(1.0)).cwiseAbs().maxCoeff(), 1e-7);
+    ASSERT_NO_FATAL_FAILURE(check_repeated_calls(arkode, slow, fast, &other));
   }
 }
 
 // ---------------------------------------------------------------------------------------------
 // The variational equations in the state
-
-/// Integrates the paper's geodesic from q = IK(P1), v = IK(P2) − q with sensitivities.
-Eigen::VectorXd variational_end(Integrator& integrator, GeodesicOde::Sensitivity s,
-                                IntegrationResult* result = nullptr) {
-  const PaperCase c;
-  GeodesicOde ode(c.metric, s);
-  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
-  Eigen::VectorXd y(ode.dimension());
-  ode.initial_state(q0, v0, y);
-  const double ends[2] = {0.0, 1.0};
-  const IntegrationResult r = integrator.integrate(ode, ends, y, nullptr);
-  EXPECT_TRUE(r.ok()) << r.message;
-  if (result != nullptr) *result = r;
-  return y;
-}
 
 TEST(ArkodeSensitivities, AgreeWithCentralDifferencesOfTheFinalState) {
   // Column j of S(1) is ∂x(1)/∂x(0)_j (kState) or ∂x(1)/∂v(0)_j (kVelocity). At fixed steps the
@@ -445,21 +343,12 @@ double paper_shooting_error(const ArkodeOptions& options, BvpResult* out = nullp
   const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
   ShootingOptions o;
   o.tol = 1e-12;
-  std::vector<double> t(201);
-  for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / 200.0;
+  const std::vector<double> t = sample_times(201);
   Shooting shooting(o, std::make_unique<Arkode>(options));
   const BvpResult r = shooting.solve(BvpProblem{&c.metric, q_start, q_goal, t});
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
-  double worst = std::numeric_limits<double>::infinity();
-  if (r.trajectory.q.rows() == 201) {
-    worst = 0.0;
-    for (size_t i = 0; i < t.size(); ++i) {
-      const Eigen::VectorXd exact = c.ik(kP1 + t[i] * (kP2 - kP1), "up");
-      worst = std::max(worst, (r.trajectory.q.row(static_cast<Eigen::Index>(i)).transpose() - exact)
-                                  .cwiseAbs()
-                                  .maxCoeff());
-    }
-  }
+  const double worst = r.trajectory.q.rows() == 201 ? paper_line_error(c, r.trajectory.q, t, "up")
+                                                    : std::numeric_limits<double>::infinity();
   if (out != nullptr) *out = r;
   return worst;
 }
@@ -515,21 +404,7 @@ TEST(ArkodeShooting, RepeatedSolvesAreIdentical) {
   // The solver's ERKStep memories serve the variational shots, the plain shots (fixed steps)
   // and the sampling pass; nothing of one solve may leak into the next.
   for (const ArkodeOptions& options : {adaptive(1e-10, 1e-12), fixed("verner_8_5_6", 10)}) {
-    const PaperCase c;
-    const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
-    ShootingOptions o;
-    o.tol = 1e-12;
-    Shooting shooting(o, std::make_unique<Arkode>(options));
-    const BvpProblem problem{&c.metric, q_start, q_goal, {0.0, 0.25, 0.5, 1.0}};
-    const BvpResult first = shooting.solve(problem);
-    const BvpResult second = shooting.solve(problem);
-    ASSERT_EQ(first.status, SolveStatus::kConverged) << first.message;
-    EXPECT_EQ(second.status, first.status);
-    EXPECT_EQ(second.iterations, first.iterations);
-    EXPECT_EQ(second.rhs_evaluations, first.rhs_evaluations);
-    EXPECT_EQ(second.initial_velocity, first.initial_velocity);
-    EXPECT_EQ(second.trajectory.q, first.trajectory.q);
-    EXPECT_EQ(second.trajectory.qdd, first.trajectory.qdd);
+    check_repeated_solves_identical(std::make_unique<Arkode>(options));
   }
 }
 
@@ -568,33 +443,16 @@ TEST(ArkodeShooting, SingularMetricOnThePathIsReported) {
 // Failures
 
 TEST(ArkodeFailure, TooMuchWorkNamesTheFlag) {
-  Oscillator ode(1.0);
   ArkodeOptions o = adaptive(1e-10, 1e-12);
   o.max_steps = 5;
   Arkode arkode(o);
-  Eigen::VectorXd y = ode.exact(0.0);
-  const double ends[2] = {0.0, 1.0};
-  const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
-  EXPECT_EQ(r.status, IntegrationStatus::kStepFailed);
-  EXPECT_NE(r.message.find("ARK_TOO_MUCH_WORK"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("max_steps 5"), std::string::npos) << r.message;
-  EXPECT_GT(r.t_reached, 0.0);
-  EXPECT_LT(r.t_reached, 1.0);
-  EXPECT_EQ(r.steps, 5);
-  // y is the state at t_reached, to the tolerance.
-  EXPECT_LE((y - ode.exact(r.t_reached)).cwiseAbs().maxCoeff(), 1e-8);
+  check_too_much_work(arkode, "ARK_TOO_MUCH_WORK");
 }
 
 TEST(ArkodeFailure, RightHandSideFailuresNameTheFlag) {
-  struct Case {
-    double t_fail;
-    int code;
-    IntegrationStatus status;
-    const char* flag;
-  };
   // ERKStep gives up on any failure of F, recoverable or not: at t0 (the first F) with
   // ARK_RHSFUNC_FAIL, in a stage with ARK_RHSFUNC_FAIL (< 0) or ARK_UNREC_RHSFUNC_ERR (> 0).
-  const Case cases[] = {
+  const RhsFailureCase cases[] = {
       {-1.0, -1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
       {0.5, -1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
       {-1.0, 1, IntegrationStatus::kRhsFailed, "ARK_RHSFUNC_FAIL"},
@@ -602,21 +460,13 @@ TEST(ArkodeFailure, RightHandSideFailuresNameTheFlag) {
       {-1.0, 0, IntegrationStatus::kNonFinite, "ARK_RHSFUNC_FAIL"},
       {0.5, 0, IntegrationStatus::kNonFinite, "ARK_UNREC_RHSFUNC_ERR"},
   };
-  for (const Case& c : cases) {
+  for (const RhsFailureCase& c : cases) {
     for (const ArkodeOptions& o : {adaptive(1e-8, 1e-10), fixed("verner_8_5_6", 7)}) {
       SCOPED_TRACE(std::string(o.steps > 0 ? "fixed " : "adaptive ") + c.flag + " code " +
                    std::to_string(c.code) + " after " + std::to_string(c.t_fail));
-      FailsLater ode(c.t_fail, c.code);
       Arkode arkode(o);
-      Eigen::VectorXd y = Eigen::VectorXd::Ones(1);
-      const double ends[2] = {0.0, 1.0};
-      const IntegrationResult r = arkode.integrate(ode, ends, y, nullptr);
-      EXPECT_EQ(r.status, c.status) << r.message;
-      EXPECT_NE(r.message.find(c.flag), std::string::npos) << r.message;
-      EXPECT_NE(r.message.find("t = "), std::string::npos) << r.message;
-      EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
-      EXPECT_LE(r.t_reached, std::max(c.t_fail, 0.0));
-      EXPECT_TRUE(y.allFinite());
+      Eigen::VectorXd y;
+      const IntegrationResult r = check_rhs_failure(arkode, c, y);
       if (c.t_fail > 0.0) EXPECT_LE(std::abs(y[0] - std::exp(-r.t_reached)), 1e-7);
     }
   }

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "integrator_test_support.h"
 #include "solvers/cvode.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/rk4.h"
@@ -25,11 +26,24 @@
 namespace geo {
 namespace {
 
+using tests::check_observer_on_linear;
+using tests::check_oscillator_error;
+using tests::check_repeated_calls;
+using tests::check_repeated_solves_identical;
+using tests::check_rhs_failure;
+using tests::check_too_much_work;
 using tests::kP1;
 using tests::kP2;
+using tests::Linear;
 using tests::max_abs;
+using tests::Oscillator;
+using tests::paper_line_error;
 using tests::PaperCase;
 using tests::record;
+using tests::Recorder;
+using tests::RhsFailureCase;
+using tests::sample_times;
+using tests::variational_end;
 using Method = CvodeOptions::Method;
 
 const char* method_name(Method method) { return method == Method::kAdams ? "adams" : "bdf"; }
@@ -41,79 +55,6 @@ CvodeOptions options(Method method, double rtol, double atol = 1e-14) {
   o.atol = atol;
   return o;
 }
-
-/// x'' = −ω² x as y = (x, x'); y(t) = (cos ωt, −ω sin ωt) from y(0) = (1, 0). Optionally with
-/// its (constant) Jacobian.
-class Oscillator final : public OdeSystem {
- public:
-  Oscillator(double omega, bool jacobian) : omega_(omega), jacobian_(jacobian) {}
-  int dimension() const override { return 2; }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ++calls;
-    ydot[0] = y[1];
-    ydot[1] = -omega_ * omega_ * y[0];
-    return 0;
-  }
-  bool has_jacobian() const override { return jacobian_; }
-  int base_jacobian(double, VecIn, MatOut jac) override {
-    ++jacobian_calls;
-    jac << 0.0, 1.0, -omega_ * omega_, 0.0;
-    return 0;
-  }
-  Eigen::Vector2d exact(double t) const {
-    return Eigen::Vector2d(std::cos(omega_ * t), -omega_ * std::sin(omega_ * t));
-  }
-  long calls = 0, jacobian_calls = 0;
-
- private:
-  double omega_;
-  bool jacobian_;
-};
-
-/// y' = λ y componentwise.
-class Linear final : public OdeSystem {
- public:
-  explicit Linear(Eigen::VectorXd lambda) : lambda_(std::move(lambda)) {}
-  int dimension() const override { return static_cast<int>(lambda_.size()); }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ydot = lambda_.cwiseProduct(y);
-    return 0;
-  }
-  const Eigen::VectorXd& lambda() const { return lambda_; }
-
- private:
-  Eigen::VectorXd lambda_;
-};
-
-/// y' = −y until t_fail, then the right-hand side returns `code` (or NaN when code is 0).
-class FailsLater final : public OdeSystem {
- public:
-  FailsLater(double t_fail, int code) : t_fail_(t_fail), code_(code) {}
-  int dimension() const override { return 1; }
-  int rhs(double t, VecIn y, VecOut ydot) override {
-    ydot = -y;
-    if (t <= t_fail_) return 0;
-    if (code_ == 0) ydot[0] = std::numeric_limits<double>::quiet_NaN();
-    return code_;
-  }
-
- private:
-  double t_fail_;
-  int code_;
-};
-
-class Recorder final : public OdeObserver {
- public:
-  void at(int index, double t, VecIn y, VecIn ydot) override {
-    indices.push_back(index);
-    times.push_back(t);
-    states.emplace_back(y);
-    derivatives.emplace_back(ydot);
-  }
-  std::vector<int> indices;
-  std::vector<double> times;
-  std::vector<Eigen::VectorXd> states, derivatives;
-};
 
 // ---------------------------------------------------------------------------------------------
 // Accuracy and counters
@@ -127,21 +68,9 @@ TEST(Cvode, OscillatorErrorFollowsTolerance) {
     for (double rtol : {1e-6, 1e-8, 1e-10}) {
       Oscillator ode(1.3, false);
       Cvode cvode(options(method, rtol, 1e-2 * rtol));
-      Eigen::VectorXd y = ode.exact(0.0);
-      const double ends[2] = {0.0, 1.0};
-      const IntegrationResult r = cvode.integrate(ode, ends, y, nullptr);
-      ASSERT_TRUE(r.ok()) << r.message;
-      const double error = (y - ode.exact(1.0)).cwiseAbs().maxCoeff();
-      record(std::string(method_name(method)) + "_error_rtol_1e" +
-                 std::to_string(static_cast<int>(std::lround(std::log10(rtol)))),
-             error);
-      EXPECT_LE(error, 30.0 * rtol) << "rtol " << rtol;
-      EXPECT_LT(error, previous) << "rtol " << rtol;
-      previous = error;
-      EXPECT_EQ(r.t_reached, 1.0);
-      EXPECT_GT(r.steps, 0);
-      EXPECT_EQ(r.rhs_evaluations, ode.calls);
-      EXPECT_GE(r.rhs_evaluations, r.steps);  // at least one F per step
+      IntegrationResult r;
+      ASSERT_NO_FATAL_FAILURE(
+          check_oscillator_error(cvode, ode, rtol, method_name(method), previous, r));
       EXPECT_TRUE(r.message.empty());
       // Without an exact Jacobian CVODE uses difference quotients (m = 2 extra F each).
       EXPECT_GT(r.jacobian_evaluations, 0);
@@ -180,20 +109,7 @@ TEST(Cvode, ObserverSeesInterpolantAndDerivative) {
     SCOPED_TRACE(method_name(method));
     Linear ode(lambda);
     Cvode cvode(options(method, 1e-10, 1e-12));
-    const std::vector<double> t_out{0.0, 0.0, 0.05, 0.3, 0.3, 0.77, 1.0};
-    Eigen::VectorXd y = Eigen::VectorXd::Ones(3);
-    Recorder rec;
-    const IntegrationResult r = cvode.integrate(ode, t_out, y, &rec);
-    ASSERT_TRUE(r.ok()) << r.message;
-    ASSERT_EQ(rec.times, t_out);
-    for (size_t i = 0; i < t_out.size(); ++i) {
-      EXPECT_EQ(rec.indices[i], static_cast<int>(i));
-      const Eigen::VectorXd exact = (lambda * t_out[i]).array().exp().matrix();
-      EXPECT_LE((rec.states[i] - exact).cwiseAbs().maxCoeff(), 30e-10) << "t = " << t_out[i];
-      EXPECT_EQ(rec.derivatives[i], Eigen::VectorXd(lambda.cwiseProduct(rec.states[i])));
-    }
-    EXPECT_EQ(rec.states.front(), Eigen::VectorXd(Eigen::VectorXd::Ones(3)));
-    EXPECT_EQ(rec.states.back(), y);
+    check_observer_on_linear(cvode, ode, {0.0, 0.0, 0.05, 0.3, 0.3, 0.77, 1.0});
   }
 }
 
@@ -202,16 +118,7 @@ TEST(Cvode, RepeatedCallsGiveIdenticalResults) {
   // the same bits, and a call with another system of the same size must not see the last one.
   Oscillator slow(1.0, true), fast(2.0, true);
   Cvode cvode(options(Method::kBdf, 1e-9));
-  const double ends[2] = {0.0, 1.0};
-  Eigen::VectorXd y1 = slow.exact(0.0), y2 = fast.exact(0.0), y3 = slow.exact(0.0);
-  const IntegrationResult r1 = cvode.integrate(slow, ends, y1, nullptr);
-  const IntegrationResult r2 = cvode.integrate(fast, ends, y2, nullptr);
-  const IntegrationResult r3 = cvode.integrate(slow, ends, y3, nullptr);
-  ASSERT_TRUE(r1.ok() && r2.ok() && r3.ok());
-  EXPECT_EQ(y1, y3);
-  EXPECT_EQ(r1.steps, r3.steps);
-  EXPECT_EQ(r1.rhs_evaluations, r3.rhs_evaluations);
-  EXPECT_LE((y2 - fast.exact(1.0)).cwiseAbs().maxCoeff(), 1e-7);
+  check_repeated_calls(cvode, slow, fast);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -242,21 +149,6 @@ TEST(GeodesicOdeJacobian, MatchesCentralDifferencesOfBaseRhs) {
   }
   record("worst_relative_fd_error", worst);
   EXPECT_LE(worst, tests::kFdTol);
-}
-
-/// Integrates the paper's geodesic from q = IK(P1), v = IK(P2) − q with sensitivities.
-Eigen::VectorXd variational_end(Integrator& integrator, GeodesicOde::Sensitivity s,
-                                IntegrationResult* result = nullptr) {
-  const PaperCase c;
-  GeodesicOde ode(c.metric, s);
-  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
-  Eigen::VectorXd y(ode.dimension());
-  ode.initial_state(q0, v0, y);
-  const double ends[2] = {0.0, 1.0};
-  const IntegrationResult r = integrator.integrate(ode, ends, y, nullptr);
-  EXPECT_TRUE(r.ok()) << r.message;
-  if (result != nullptr) *result = r;
-  return y;
 }
 
 TEST(CvodeSensitivities, AgreeWithRk4OnTheVariationalSystem) {
@@ -330,19 +222,12 @@ void check_paper_shooting(Method method) {
   const Eigen::VectorXd q_start = c.ik(kP1, elbow), q_goal = c.ik(kP2, elbow);
   ShootingOptions o;
   o.tol = 1e-12;
-  std::vector<double> t(201);
-  for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / 200.0;
+  const std::vector<double> t = sample_times(201);
   Shooting shooting(o, std::make_unique<Cvode>(options(method, 1e-10, 1e-12)));
   const BvpResult r = shooting.solve(BvpProblem{&c.metric, q_start, q_goal, t});
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   ASSERT_EQ(r.trajectory.q.rows(), 201);
-  double worst = 0.0;
-  for (size_t i = 0; i < t.size(); ++i) {
-    const Eigen::VectorXd exact = c.ik(kP1 + t[i] * (kP2 - kP1), elbow);
-    worst = std::max(worst, (r.trajectory.q.row(static_cast<Eigen::Index>(i)).transpose() - exact)
-                                .cwiseAbs()
-                                .maxCoeff());
-  }
+  const double worst = paper_line_error(c, r.trajectory.q, t, elbow);
   const std::string m = method_name(method);
   record(m + "_worst_q", worst);
   record(m + "_iterations", r.iterations);
@@ -360,21 +245,7 @@ TEST(CvodeShooting, RepeatedSolvesAreIdentical) {
   // The solver's one CVODE instance serves the variational shots, then the plain sampling pass
   // (sensitivities toggled off), then the next solve's shots (toggled on again): nothing of one
   // solve may leak into the next.
-  const PaperCase c;
-  const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
-  ShootingOptions o;
-  o.tol = 1e-12;
-  Shooting shooting(o, std::make_unique<Cvode>(options(Method::kAdams, 1e-10, 1e-12)));
-  const BvpProblem problem{&c.metric, q_start, q_goal, {0.0, 0.25, 0.5, 1.0}};
-  const BvpResult first = shooting.solve(problem);
-  const BvpResult second = shooting.solve(problem);
-  ASSERT_EQ(first.status, SolveStatus::kConverged) << first.message;
-  EXPECT_EQ(second.status, first.status);
-  EXPECT_EQ(second.iterations, first.iterations);
-  EXPECT_EQ(second.rhs_evaluations, first.rhs_evaluations);
-  EXPECT_EQ(second.initial_velocity, first.initial_velocity);
-  EXPECT_EQ(second.trajectory.q, first.trajectory.q);
-  EXPECT_EQ(second.trajectory.qdd, first.trajectory.qdd);
+  check_repeated_solves_identical(std::make_unique<Cvode>(options(Method::kAdams, 1e-10, 1e-12)));
 }
 TEST(CvodeShooting, PaperCaseMatchesClosedFormBdf) { check_paper_shooting(Method::kBdf); }
 
@@ -382,31 +253,14 @@ TEST(CvodeShooting, PaperCaseMatchesClosedFormBdf) { check_paper_shooting(Method
 // Failures
 
 TEST(CvodeFailure, TooMuchWorkNamesTheFlag) {
-  Oscillator ode(1.0, false);
   CvodeOptions o = options(Method::kAdams, 1e-10);
   o.max_steps = 5;
   Cvode cvode(o);
-  Eigen::VectorXd y = ode.exact(0.0);
-  const double ends[2] = {0.0, 1.0};
-  const IntegrationResult r = cvode.integrate(ode, ends, y, nullptr);
-  EXPECT_EQ(r.status, IntegrationStatus::kStepFailed);
-  EXPECT_NE(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("max_steps 5"), std::string::npos) << r.message;
-  EXPECT_GT(r.t_reached, 0.0);
-  EXPECT_LT(r.t_reached, 1.0);
-  EXPECT_EQ(r.steps, 5);
-  // y is the state at t_reached, to the tolerance.
-  EXPECT_LE((y - ode.exact(r.t_reached)).cwiseAbs().maxCoeff(), 1e-8);
+  check_too_much_work(cvode, "CV_TOO_MUCH_WORK");
 }
 
 TEST(CvodeFailure, RightHandSideFailuresNameTheFlag) {
-  struct Case {
-    double t_fail;
-    int code;
-    IntegrationStatus status;
-    const char* flag;
-  };
-  const Case cases[] = {
+  const RhsFailureCase cases[] = {
       // Unrecoverable (< 0), at the first call or later.
       {-1.0, -1, IntegrationStatus::kRhsFailed, "CV_RHSFUNC_FAIL"},
       {0.5, -1, IntegrationStatus::kRhsFailed, "CV_RHSFUNC_FAIL"},
@@ -417,20 +271,12 @@ TEST(CvodeFailure, RightHandSideFailuresNameTheFlag) {
       {0.0, 1, IntegrationStatus::kRhsFailed, "CV_REPTD_RHSFUNC_ERR"},
       {0.0, 0, IntegrationStatus::kNonFinite, "CV_REPTD_RHSFUNC_ERR"},
   };
-  for (const Case& c : cases) {
+  for (const RhsFailureCase& c : cases) {
     for (Method method : {Method::kAdams, Method::kBdf}) {
       SCOPED_TRACE(std::string(method_name(method)) + " " + c.flag);
-      FailsLater ode(c.t_fail, c.code);
       Cvode cvode(options(method, 1e-8));
-      Eigen::VectorXd y = Eigen::VectorXd::Ones(1);
-      const double ends[2] = {0.0, 1.0};
-      const IntegrationResult r = cvode.integrate(ode, ends, y, nullptr);
-      EXPECT_EQ(r.status, c.status) << r.message;
-      EXPECT_NE(r.message.find(c.flag), std::string::npos) << r.message;
-      EXPECT_NE(r.message.find("t = "), std::string::npos) << r.message;
-      EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
-      EXPECT_LE(r.t_reached, std::max(c.t_fail, 0.0));
-      EXPECT_TRUE(y.allFinite());
+      Eigen::VectorXd y;
+      check_rhs_failure(cvode, c, y);
     }
   }
 }

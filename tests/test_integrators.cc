@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "experiments/measures.h"
+#include "integrator_test_support.h"
 #include "solvers/rk4.h"
 #include "test_support.h"
 
@@ -17,62 +18,11 @@ namespace geo {
 namespace {
 
 using tests::kEps;
+using tests::Linear;
+using tests::linspace;
+using tests::Oscillator;
 using tests::record;
-
-/// x'' = −ω² x as y = (x, x'); y(t) = (cos ωt, −ω sin ωt) from y(0) = (1, 0).
-class Oscillator final : public OdeSystem {
- public:
-  explicit Oscillator(double omega) : omega_(omega) {}
-  int dimension() const override { return 2; }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ++calls;
-    ydot[0] = y[1];
-    ydot[1] = -omega_ * omega_ * y[0];
-    return 0;
-  }
-  Eigen::Vector2d exact(double t) const {
-    return Eigen::Vector2d(std::cos(omega_ * t), -omega_ * std::sin(omega_ * t));
-  }
-  long calls = 0;
-
- private:
-  double omega_;
-};
-
-/// y' = λ y (componentwise, several λ at once).
-class Linear final : public OdeSystem {
- public:
-  explicit Linear(Eigen::VectorXd lambda) : lambda_(std::move(lambda)) {}
-  int dimension() const override { return static_cast<int>(lambda_.size()); }
-  int rhs(double, VecIn y, VecOut ydot) override {
-    ydot = lambda_.cwiseProduct(y);
-    return 0;
-  }
-  const Eigen::VectorXd& lambda() const { return lambda_; }
-
- private:
-  Eigen::VectorXd lambda_;
-};
-
-/// Records every observer call.
-class Recorder final : public OdeObserver {
- public:
-  void at(int index, double t, VecIn y, VecIn ydot) override {
-    indices.push_back(index);
-    times.push_back(t);
-    states.emplace_back(y);
-    derivatives.emplace_back(ydot);
-  }
-  std::vector<int> indices;
-  std::vector<double> times;
-  std::vector<Eigen::VectorXd> states, derivatives;
-};
-
-std::vector<double> linspace(double t0, double t1, int intervals) {
-  std::vector<double> t(static_cast<size_t>(intervals) + 1);
-  for (int i = 0; i <= intervals; ++i) t[static_cast<size_t>(i)] = t0 + (t1 - t0) * i / intervals;
-  return t;
-}
+using tests::Recorder;
 
 /// Max error at t1 of RK4 with `steps` steps on the oscillator over [0, t1].
 double oscillator_error(int steps, double t1) {

@@ -17,6 +17,7 @@
 
 #include "core/params.h"
 #include "experiments/experiment.h"
+#include "integrator_test_support.h"
 #include "solvers/rk4.h"
 #include "solvers/shooting.h"
 #include "test_support.h"
@@ -28,12 +29,7 @@ using tests::kP1;
 using tests::kP2;
 using tests::PaperCase;
 using tests::record;
-
-std::vector<double> sample_times(int count) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
-  return t;
-}
+using tests::sample_times;
 
 ShootingOptions options(int segments) {
   ShootingOptions o;
