@@ -1,4 +1,5 @@
 #include "solvers/arkode.h"
+#include "solvers/auto_strategy.h"
 #include "solvers/bvp_solver.h"
 #include "solvers/collocation.h"
 #include "solvers/continuation.h"
@@ -53,6 +54,11 @@ const BvpRegistry& bvp_registry() {
            "from the joint line | goal: the goal moved from q_start), inner (a bvp object, default "
            "shooting), initial_step (0.25), min_step (1e-3), max_steps (200), max_time_s (60)",
            &Continuation::from_params},
+          {"auto",
+           "single shooting, then 4-segment multiple shooting, then Hermite-Simpson collocation "
+           "(50 nodes), then continuation, stopping at the first that converges (recorded in "
+           "statistics.auto_attempt); params tol (1e-10), max_time_s (60)",
+           &AutoStrategy::from_params},
       });
   return registry;
 }

@@ -276,7 +276,7 @@ const BadInput kBadInputs[] = {
     {"unknown_bvp_strategy",
      set("/runs/0/bvp/type", "multiple_shooting"),
      {"runs[0].bvp.type: unknown BVP strategy \"multiple_shooting\"; expected \"collocation\", "
-      "\"shooting\" or \"continuation\""}},
+      "\"shooting\", \"continuation\" or \"auto\""}},
     {"unknown_jacobian",
      set("/runs/0/bvp/jacobian", "broyden"),
      {"runs[0].bvp.jacobian: unknown value \"broyden\"; expected \"variational\" or "

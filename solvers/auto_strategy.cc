@@ -1,0 +1,103 @@
+#include "solvers/auto_strategy.h"
+
+#include <chrono>
+#include <sstream>
+
+#include "solvers/collocation.h"
+#include "solvers/continuation.h"
+#include "solvers/shooting.h"
+
+namespace geo {
+
+namespace {
+
+/// An integrator owned elsewhere (the auto strategy's), lent to one attempt.
+class BorrowedIntegrator final : public Integrator {
+ public:
+  explicit BorrowedIntegrator(Integrator& inner) : inner_(inner) {}
+  std::string_view name() const override { return inner_.name(); }
+  IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                              OdeObserver* observer) override {
+    return inner_.integrate(ode, t_out, y, observer);
+  }
+  bool base_state_ignores_sensitivities() const override {
+    return inner_.base_state_ignores_sensitivities();
+  }
+
+ private:
+  Integrator& inner_;
+};
+
+}  // namespace
+
+AutoStrategy::AutoStrategy(std::vector<Attempt> attempts, std::unique_ptr<Integrator> integrator,
+                           double max_time_s)
+    : attempts_(std::move(attempts)), integrator_(std::move(integrator)), max_time_s_(max_time_s) {}
+
+AutoStrategy::~AutoStrategy() = default;
+
+std::unique_ptr<BvpSolver> AutoStrategy::from_params(Params& params, int /*dof*/,
+                                                     std::unique_ptr<Integrator> integrator) {
+  const double tol = params.positive("tol", 1e-10);
+  const double max_time_s = params.positive("max_time_s", 60.0);
+  Integrator& shared = *integrator;
+  const auto lent = [&shared] { return std::make_unique<BorrowedIntegrator>(shared); };
+  std::vector<Attempt> attempts;
+  ShootingOptions single;
+  single.tol = tol;
+  attempts.push_back({"single shooting", std::make_unique<Shooting>(single, lent())});
+  ShootingOptions multiple = single;
+  multiple.segments = 4;
+  attempts.push_back(
+      {"multiple shooting (4 segments)", std::make_unique<Shooting>(multiple, lent())});
+  CollocationOptions collocation;
+  collocation.tol = tol;
+  collocation.max_time_s = max_time_s;
+  attempts.push_back(
+      {"collocation (Hermite-Simpson, 50 nodes)", std::make_unique<Collocation>(collocation)});
+  ContinuationOptions continuation;
+  continuation.max_time_s = max_time_s;
+  attempts.push_back(
+      {"continuation (metric homotopy, 4-segment shooting)",
+       std::make_unique<Continuation>(continuation, std::make_unique<Shooting>(multiple, lent()))});
+  return std::make_unique<AutoStrategy>(std::move(attempts), std::move(integrator), max_time_s);
+}
+
+BvpResult AutoStrategy::solve(const BvpProblem& problem) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  BvpResult result;
+  std::ostringstream tried;
+  long iterations = 0, evaluations = 0;
+  for (size_t k = 0; k < attempts_.size(); ++k) {
+    if (k > 0 && elapsed() > max_time_s_) {
+      tried << "; stopped before " << attempts_[k].name << ": max_time_s " << max_time_s_;
+      break;
+    }
+    // Continuation's metric homotopy needs ∂G/∂q and does not apply under no_slip.
+    if (attempts_[k].name.starts_with("continuation") &&
+        (problem.no_slip != nullptr || !problem.metric->has_tensor_derivatives()))
+      continue;
+    result = attempts_[k].solver->solve(problem);
+    iterations += result.iterations;
+    evaluations += result.rhs_evaluations;
+    tried << (k == 0 ? "" : "; ") << attempts_[k].name << ": " << ToString(result.status);
+    if (result.status == SolveStatus::kConverged) {
+      result.statistics["auto_attempt"] = static_cast<double>(k + 1);
+      result.message = "auto: " + attempts_[k].name + " (attempt " + std::to_string(k + 1) +
+                       "): " + result.message;
+      break;
+    }
+    if (result.status == SolveStatus::kInvalidInput) break;  // no other strategy will do better
+  }
+  if (result.status != SolveStatus::kConverged)
+    result.message = "auto: no strategy converged (" + tried.str() + "); last: " + result.message;
+  result.iterations = static_cast<int>(iterations);
+  result.rhs_evaluations = evaluations;
+  result.solve_time_s = elapsed();
+  return result;
+}
+
+}  // namespace geo
