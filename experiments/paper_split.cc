@@ -56,7 +56,7 @@ BvpResult shoot(const Metric& metric, const Eigen::VectorXd& q0, const Eigen::Ve
 BvpResult PaperSplit::solve(const BvpProblem& problem) {
   const auto started = std::chrono::steady_clock::now();
   BvpResult result;
-  const auto fail = [&](SolveStatus status, const std::string& message) {
+  const auto finish = [&](SolveStatus status, const std::string& message) {
     result.status = status;
     result.message = message;
     result.solve_time_s =
@@ -64,23 +64,23 @@ BvpResult PaperSplit::solve(const BvpProblem& problem) {
     return result;
   };
   std::string error;
-  if (!problem.IsValid(&error)) return fail(SolveStatus::kInvalidInput, error);
+  if (!problem.IsValid(&error)) return finish(SolveStatus::kInvalidInput, error);
   if (problem.q_start.size() != 6)
-    return fail(SolveStatus::kInvalidInput, "paper_split plans q = (X, Y, Φ, θ1, θ2, θ3)");
+    return finish(SolveStatus::kInvalidInput, "paper_split plans q = (X, Y, Φ, θ1, θ2, θ3)");
   const std::vector<double>& t = problem.t_samples;
   const size_t m = t.size();
-  if (m < 4) return fail(SolveStatus::kInvalidInput, "paper_split needs at least 4 samples");
+  if (m < 4) return finish(SolveStatus::kInvalidInput, "paper_split needs at least 4 samples");
   const double dt = t[1] - t[0];
   for (size_t i = 1; i < m; ++i) {
     if (std::abs(t[i] - t[i - 1] - dt) > 1e-12)
-      return fail(SolveStatus::kInvalidInput, "paper_split needs equally spaced samples");
+      return finish(SolveStatus::kInvalidInput, "paper_split needs equally spaced samples");
   }
   const Eigen::VectorXd &q0 = problem.q_start, &q1 = problem.q_goal;
   Eigen::Vector2d w0, w1;
   if (!wheel_angles(q0[0], q0[1], q0[2], &w0, &error))
-    return fail(SolveStatus::kInvalidInput, "start: " + error);
+    return finish(SolveStatus::kInvalidInput, "start: " + error);
   if (!wheel_angles(q1[0], q1[1], q1[2], &w1, &error))
-    return fail(SolveStatus::kInvalidInput, "goal: " + error);
+    return finish(SolveStatus::kInvalidInput, "goal: " + error);
 
   // 1. The platform's geodesic on the wheel angles.
   const DifferentialDrive drive({setup_.r, setup_.b});
@@ -92,7 +92,7 @@ BvpResult PaperSplit::solve(const BvpProblem& problem) {
   }
   const BvpResult wheels = shoot(*wheel_metric, w0, w1, t, setup_.steps);
   if (wheels.status != SolveStatus::kConverged || wheels.trajectory.empty())
-    return fail(wheels.status, "platform (eq 14) geodesic: " + wheels.message);
+    return finish(wheels.status, "platform (eq 14) geodesic: " + wheels.message);
   // 2. The arm's arc-length geodesic on a fixed platform (eq 19).
   PaperMobile3rParams arm_params;
   arm_params.d = setup_.d;
@@ -103,7 +103,7 @@ BvpResult PaperSplit::solve(const BvpProblem& problem) {
   const ArcLengthMetric arm_metric(arm);
   const BvpResult arm_plan = shoot(arm_metric, q0.tail(3), q1.tail(3), t, setup_.steps);
   if (arm_plan.status != SolveStatus::kConverged || arm_plan.trajectory.empty())
-    return fail(arm_plan.status, "arm geodesic (eq 19): " + arm_plan.message);
+    return finish(arm_plan.status, "arm geodesic (eq 19): " + arm_plan.message);
 
   // 3. The wheel plan driven by the real drive: v = (r/2)(θ̇r + θ̇l), Φ = (r/b)(θr − θl).
   const Trajectory& w = wheels.trajectory;
@@ -159,8 +159,7 @@ BvpResult PaperSplit::solve(const BvpProblem& problem) {
       << "plan driven through the real kinematics ends " << end_error << " m from the goal";
   const SolveStatus status =
       result.boundary_error > 1e-6 ? SolveStatus::kMissesGoal : SolveStatus::kConverged;
-  fail(status, msg.str());
-  return result;
+  return finish(status, msg.str());
 }
 
 }  // namespace geo

@@ -62,14 +62,14 @@ void HomotopyMetric::compute_tensor_derivatives(VecIn q, MatOut G, std::vector<E
 bool HomotopyMetric::values(VecIn q, VecIn v, Data& d) const {
   if (s_ == 0.0) {  // the Euclidean metric: straight lines
     d.as.setZero();
-    d.aG.setZero();
-    base_.tensor(q, d.Gb, *d.base);
-    d.Gs.setIdentity();
-    d.llt.compute(d.Gs);
     return true;
   }
   if (!base_.acceleration(q, v, d.aG, *d.base)) return false;
   base_.tensor(q, d.Gb, *d.base);
+  return solve_homotopy(d);
+}
+
+bool HomotopyMetric::solve_homotopy(Data& d) const {
   d.Gs = s_ * d.Gb;
   d.Gs.diagonal().array() += 1.0 - s_;
   d.llt.compute(d.Gs);
@@ -101,13 +101,7 @@ bool HomotopyMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, Ma
   auto daG = d.daG.leftCols(m);
   if (!base_.acceleration_tangent(q, v, dq, dv, d.aG, daG, *d.base)) return false;
   base_.tensor_derivatives(q, d.Gb, d.dG, *d.base);
-  d.Gs = s_ * d.Gb;
-  d.Gs.diagonal().array() += 1.0 - s_;
-  d.llt.compute(d.Gs);
-  if (d.llt.info() != Eigen::Success) return false;
-  d.rhs.noalias() = d.Gb * d.aG;
-  d.rhs *= s_;
-  d.as = d.llt.solve(d.rhs);
+  if (!solve_homotopy(d)) return false;
   // δa_s = s G_s⁻¹ (δG (a_G − a_s) + G δa_G), column by column (T17).
   d.rhs = d.aG - d.as;
   for (Eigen::Index c = 0; c < m; ++c) {

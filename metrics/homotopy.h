@@ -42,6 +42,8 @@ class HomotopyMetric final : public Metric {
   struct Data;
   /// a_s and the pieces the tangent reuses; false where G's spray or G_s's Cholesky fails.
   bool values(VecIn q, VecIn v, Data& d) const;
+  /// G_s, its Cholesky factor and a_s from G (d.Gb) and a_G (d.aG).
+  bool solve_homotopy(Data& d) const;
 
   const Metric& base_;
   double s_;

@@ -23,7 +23,7 @@ struct PenaltyMetric::Data final : public MetricData {
         value(n) {}
   std::unique_ptr<MetricData> base;
   Eigen::VectorXd a, Fv, tau1, vd1, w, tau, vd, value;
-  Eigen::MatrixXd dtau, P;
+  Eigen::MatrixXd dtau, dFv, P;
   double s = 0.0, sdot = 0.0;
 };
 
@@ -100,19 +100,14 @@ void PenaltyMetric::compute_tensor_derivatives(VecIn q, MatOut G, std::vector<Ei
 }
 
 bool PenaltyMetric::values(VecIn q, VecIn v, Data& d) const {
-  const int X = drive_.x, Y = drive_.y, Phi = drive_.phi;
-  const Eigen::Vector2d f = drive_.forward(q[Phi]);
-  const Eigen::Vector2d vxy(v[X], v[Y]);
+  const int Phi = drive_.phi;
   drive_.constraint_row(q, d.a);
   d.s = d.a.dot(v);
-  d.Fv.setZero();
-  d.Fv[X] = -f.x() * v[Phi];
-  d.Fv[Y] = -f.y() * v[Phi];
-  d.Fv[Phi] = f.dot(vxy);
+  drive_.curvature_velocity(q, v, d.Fv);
   d.tau1 = (weight_ * d.s) * d.Fv;
   if (!base_->forced_acceleration(q, v, d.tau1, d.vd1, *d.base)) return false;
   if (!base_->solve(q, d.a, d.w, *d.base)) return false;
-  const double adot_v = v[Phi] * f.dot(vxy);
+  const double adot_v = v[Phi] * d.Fv[Phi];
   d.sdot = (d.a.dot(d.vd1) + adot_v) / (1.0 + weight_ * d.a.dot(d.w));
   d.tau = d.tau1 - (weight_ * d.sdot) * d.a;
   d.vd = d.vd1 - (weight_ * d.sdot) * d.w;
@@ -137,28 +132,29 @@ bool PenaltyMetric::compute_acceleration_tangent(VecIn q, VecIn v, MatIn dq, Mat
   const int n = dimension();
   if (d.dtau.cols() < m) {  // grown to the most directions asked for, then reused
     d.dtau.resize(n, m);
+    d.dFv.resize(n, m);
     d.P.resize(n, m);
   }
-  auto dtau = d.dtau.leftCols(m), P = d.P.leftCols(m);
+  auto dtau = d.dtau.leftCols(m), dFv = d.dFv.leftCols(m), P = d.P.leftCols(m);
   const double w = weight_;
   for (Eigen::Index c = 0; c < m; ++c) {
     const double dPhi = dq(Phi, c);
     const Eigen::Vector2d dvxy(dv(X, c), dv(Y, c));
     // δs = δa·v + a·δv with δa = f δΦ; δ(F v) as in the no-slip flow.
     const double ds = f.dot(vxy) * dPhi + l.dot(dvxy);
+    drive_.curvature_velocity_tangent(q, v, dPhi, dv.col(c), dFv.col(c));
     auto col = dtau.col(c);
     col = (w * ds) * d.Fv;
-    col[X] += w * d.s * (l.x() * dPhi * v[Phi] - f.x() * dv(Phi, c)) - w * d.sdot * f.x() * dPhi;
-    col[Y] += w * d.s * (l.y() * dPhi * v[Phi] - f.y() * dv(Phi, c)) - w * d.sdot * f.y() * dPhi;
-    col[Phi] += w * d.s * (-l.dot(vxy) * dPhi + f.dot(dvxy));
+    col[X] += w * d.s * dFv(X, c) - w * d.sdot * f.x() * dPhi;
+    col[Y] += w * d.s * dFv(Y, c) - w * d.sdot * f.y() * dPhi;
+    col[Phi] += w * d.s * dFv(Phi, c);
   }
   if (!base_->forced_acceleration_tangent(q, v, d.tau, dq, dv, dtau, d.value, P, *d.base))
     return false;
   const double denominator = 1.0 + w * d.a.dot(d.w);
   for (Eigen::Index c = 0; c < m; ++c) {
     const double dPhi = dq(Phi, c);
-    const Eigen::Vector2d dvxy(dv(X, c), dv(Y, c));
-    const double d_adot_v = dv(Phi, c) * f.dot(vxy) + v[Phi] * (-l.dot(vxy) * dPhi + f.dot(dvxy));
+    const double d_adot_v = dv(Phi, c) * d.Fv[Phi] + v[Phi] * dFv(Phi, c);
     const double dsdot = (f.dot(vdxy) * dPhi + d.a.dot(P.col(c)) + d_adot_v) / denominator;
     da.col(c) = P.col(c) - (w * dsdot) * d.w;
   }

@@ -57,6 +57,23 @@ void DriveBase::allowed_velocities(VecIn q, MatOut B) const {
   }
 }
 
+void DriveBase::curvature_velocity(VecIn q, VecIn v, VecOut Fv) const {
+  const Eigen::Vector2d f = forward(q[phi]);
+  Fv.setZero();
+  Fv[x] = -f.x() * v[phi];
+  Fv[y] = -f.y() * v[phi];
+  Fv[phi] = f.dot(Eigen::Vector2d(v[x], v[y]));
+}
+
+void DriveBase::curvature_velocity_tangent(VecIn q, VecIn v, double dPhi, VecIn dv,
+                                           VecOut dFv) const {
+  const Eigen::Vector2d f = forward(q[phi]), l = lateral(q[phi]);
+  dFv.setZero();
+  dFv[x] = l.x() * dPhi * v[phi] - f.x() * dv[phi];
+  dFv[y] = l.y() * dPhi * v[phi] - f.y() * dv[phi];
+  dFv[phi] = -l.dot(Eigen::Vector2d(v[x], v[y])) * dPhi + f.dot(Eigen::Vector2d(dv[x], dv[y]));
+}
+
 Eigen::Vector2d DriveBase::wheel_rates(double forward_speed, double turn_rate) const {
   const double sum = 2.0 * forward_speed / wheel_radius;  // ω_r + ω_l
   const double diff = track * turn_rate / wheel_radius;   // ω_r − ω_l

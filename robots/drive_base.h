@@ -43,6 +43,12 @@ struct DriveBase {
   void controls(VecIn q, VecIn qd, VecOut u) const;
   /// B(q), n × (n − 1).
   void allowed_velocities(VecIn q, MatOut B) const;
+  /// F v, F_ki = ∂_k a_i − ∂_i a_k the exterior derivative of the constraint form (eq T13):
+  /// −f Φ̇ in the X, Y rows, f·(Ẋ, Ẏ) in the Φ row, 0 elsewhere. ȧ·v is v[phi] · Fv[phi].
+  void curvature_velocity(VecIn q, VecIn v, VecOut Fv) const;
+  /// δ(F v) along δΦ = dPhi and δv = dv: ℓ δΦ Φ̇ − f δΦ̇ in the X, Y rows, −ℓ·(Ẋ, Ẏ) δΦ +
+  /// f·(δẊ, δẎ) in the Φ row, 0 elsewhere. δ(ȧ·v) is dv[phi] Fv[phi] + v[phi] dFv[phi].
+  void curvature_velocity_tangent(VecIn q, VecIn v, double dPhi, VecIn dv, VecOut dFv) const;
   /// Wheel rates (ω_r, ω_l) of a forward speed and a turn rate.
   Eigen::Vector2d wheel_rates(double forward_speed, double turn_rate) const;
 };

@@ -19,30 +19,24 @@ NoSlipFlow::NoSlipFlow(const Metric& metric, const DriveBase& drive, Sensitivity
       xdot_(2 * n_),
       spare_(n_) {
   const int m = std::max(k_, 2 * n_);
-  for (Eigen::MatrixXd* M : {&dq_, &dv_, &dtau_, &P_, &dvd_}) M->resize(n_, m);
+  for (Eigen::MatrixXd* M : {&dq_, &dv_, &dtau_, &dFv_, &P_, &dvd_}) M->resize(n_, m);
   unit_ = Eigen::MatrixXd::Identity(2 * n_, 2 * n_);
 }
 
 bool NoSlipFlow::values(VecIn x) {
-  const int X = drive_.x, Y = drive_.y, Phi = drive_.phi;
+  const int Phi = drive_.phi;
   const auto q = x.head(n_);
   const auto u = x.segment(n_, n_ - 1);
   const double mu = x[2 * n_ - 1];
   drive_.velocity(q, u, v_);
   drive_.constraint_row(q, a_);
-  const Eigen::Vector2d f = drive_.forward(q[Phi]);
-  const Eigen::Vector2d vxy(v_[X], v_[Y]);
-  // F v (eq T13): −f Φ̇ in the X, Y rows, f·(Ẋ, Ẏ) in the Φ row.
-  Fv_.setZero();
-  Fv_[X] = -f.x() * v_[Phi];
-  Fv_[Y] = -f.y() * v_[Phi];
-  Fv_[Phi] = f.dot(vxy);
+  drive_.curvature_velocity(q, v_, Fv_);  // F v (eq T13)
   tau1_ = mu * Fv_;
   if (!metric_.forced_acceleration(q, v_, tau1_, vd1_, *data_)) return false;
   if (!metric_.solve(q, a_, w_, *data_)) return false;
   const double aw = a_.dot(w_);
   if (!(aw > 0.0) || !std::isfinite(aw)) return false;
-  const double adot_v = v_[Phi] * f.dot(vxy);  // ȧ·v
+  const double adot_v = v_[Phi] * Fv_[Phi];  // ȧ·v
   mudot_ = (a_.dot(vd1_) + adot_v) / aw;
   tau_ = tau1_ - mudot_ * a_;
   vd_ = vd1_ - mudot_ * w_;
@@ -59,7 +53,6 @@ bool NoSlipFlow::tangent(VecIn x, MatIn dx, MatOut dxdot) {
   const double mu = x[2 * n_ - 1];
   const double u0 = x[n_];
   const Eigen::Vector2d f = drive_.forward(q[Phi]), l = drive_.lateral(q[Phi]);
-  const Eigen::Vector2d vxy(v_[X], v_[Y]);
   const auto m = dx.cols();
   auto dq = dq_.leftCols(m), dv = dv_.leftCols(m), dtau = dtau_.leftCols(m);
   for (Eigen::Index c = 0; c < m; ++c) {
@@ -69,12 +62,13 @@ bool NoSlipFlow::tangent(VecIn x, MatIn dx, MatOut dxdot) {
     drive_.velocity(q, dx.col(c).segment(n_, n_ - 1), dv.col(c));
     dv(X, c) -= l.x() * u0 * dPhi;
     dv(Y, c) -= l.y() * u0 * dPhi;
-    const Eigen::Vector2d dvxy(dv(X, c), dv(Y, c));
-    // δτ without the δμ̇ aᵀ term: δμ F v + μ δ(F v) − μ̇ δa, δa = f δΦ, δf = −ℓ δΦ.
+    // δτ without the δμ̇ aᵀ term: δμ F v + μ δ(F v) − μ̇ δa, δa = f δΦ.
+    auto dFv = dFv_.col(c);
+    drive_.curvature_velocity_tangent(q, v_, dPhi, dv.col(c), dFv);
     dtau.col(c) = dmu * Fv_;
-    dtau(X, c) += mu * (l.x() * dPhi * v_[Phi] - f.x() * dv(Phi, c)) - mudot_ * f.x() * dPhi;
-    dtau(Y, c) += mu * (l.y() * dPhi * v_[Phi] - f.y() * dv(Phi, c)) - mudot_ * f.y() * dPhi;
-    dtau(Phi, c) += mu * (-l.dot(vxy) * dPhi + f.dot(dvxy));
+    dtau(X, c) += mu * dFv[X] - mudot_ * f.x() * dPhi;
+    dtau(Y, c) += mu * dFv[Y] - mudot_ * f.y() * dPhi;
+    dtau(Phi, c) += mu * dFv[Phi];
   }
   auto P = P_.leftCols(m);
   if (!metric_.forced_acceleration_tangent(q, v_, tau_, dq, dv, dtau, spare_, P, *data_))
@@ -84,9 +78,8 @@ bool NoSlipFlow::tangent(VecIn x, MatIn dx, MatOut dxdot) {
   auto dvd = dvd_.leftCols(m);
   for (Eigen::Index c = 0; c < m; ++c) {
     const double dPhi = dx(Phi, c);
-    const Eigen::Vector2d dvxy(dv(X, c), dv(Y, c));
     // δμ̇ from the identity a·v̇ + ȧ·v = 0 (eq T13), differentiated.
-    const double d_adot_v = dv(Phi, c) * f.dot(vxy) + v_[Phi] * (-l.dot(vxy) * dPhi + f.dot(dvxy));
+    const double d_adot_v = dv(Phi, c) * Fv_[Phi] + v_[Phi] * dFv_(Phi, c);
     const double dmudot = (f.dot(vdxy) * dPhi + a_.dot(P.col(c)) + d_adot_v) / aw;
     dvd.col(c) = P.col(c) - dmudot * w_;
     dxdot.col(c).head(n_) = dv.col(c);

@@ -56,8 +56,8 @@ class NoSlipFlow final : public ShootingFlow {
   // values(): v = B u, F v, τ₁ = μ F v, v̇₁, w = G⁻¹ aᵀ, μ̇, τ = τ₁ − μ̇ aᵀ, v̇.
   Eigen::VectorXd v_, a_, Fv_, tau1_, vd1_, w_, tau_, vd_, xdot_;
   double mudot_ = 0.0;
-  // tangent(): directions δq, δv, δτ (without the δμ̇ term), P, the forced tangent's value.
-  Eigen::MatrixXd dq_, dv_, dtau_, P_, dvd_, unit_;
+  // tangent(): directions δq, δv, δτ (without the δμ̇ term), δ(F v), P, δv̇, the unit directions.
+  Eigen::MatrixXd dq_, dv_, dtau_, dFv_, P_, dvd_, unit_;
   Eigen::VectorXd spare_;
 };
 
