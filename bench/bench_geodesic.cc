@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
@@ -90,7 +91,10 @@ BENCHMARK(BM_AccelerationTangent);
 // The BVP matrix. Each case is an experiment config (robot, metric, endpoints and one run with
 // its integrator and strategy) built with geo::load_experiment before the benchmarks run. The
 // timed loop is the run's solve of the experiment's endpoints (joint limits included) without
-// samples, so shooting and collocation alike are timed without their sampling pass.
+// samples, so shooting and collocation alike are timed without their sampling pass; the
+// `-sampled` cases time the solve with the experiment's 201 samples (q, q̇, q̈ and the exact
+// jerk), and the `-task_line` cases start from the task line's q̇(0) = J(q_start)⁻¹ Δp
+// (docs/theory.md §11), computed inside the timed loop.
 
 /// A robot and its endpoints: the `robot`, `start` and `goal` members of a config.
 struct Scene {
@@ -184,8 +188,10 @@ struct Case {
   std::string name;  ///< <scene>/<metric>/<discretisation>/<strategy>
   const Scene* scene = nullptr;
   std::string metric;
-  double tol = 1e-10;  ///< the strategy's tol, which the boundary error must reach
-  int segments = 1;    ///< shooting segments, for the tight reference
+  double tol = 1e-10;      ///< the strategy's tol, which the boundary error must reach
+  int segments = 1;        ///< shooting segments, for the tight reference
+  bool sampled = false;    ///< the timed solve takes the experiment's samples
+  bool task_line = false;  ///< the timed solve starts from the task line's q̇(0)
   geo::Experiment ex;
   /// The same run with the solver's tol tightened (shooting 1e-13, collocation 1e-12), so that
   /// the accuracy measured is the discretisation's own error, not the stopping tolerance's.
@@ -223,8 +229,25 @@ void BM_Bvp(benchmark::State& state, Case* c) {
   problem.q_start = c->ex.q_start;
   problem.q_goal = c->ex.q_goal;
   std::tie(problem.lower, problem.upper) = c->ex.robot->joint_limits();
+  if (c->sampled) problem.t_samples = geo::sample_times(c->ex.samples);
+  const geo::RobotModel& robot = *c->ex.robot;
+  geo::Trajectory guess;  // the task line's q̇(0) at t = 0 and 1, filled in the timed loop
+  guess.t = {0.0, 1.0};
+  guess.q.resize(2, problem.q_start.size());
+  guess.q << problem.q_start.transpose(), problem.q_goal.transpose();
+  guess.qd.resize(2, problem.q_start.size());
   geo::BvpResult result;
   for (auto _ : state) {
+    if (c->task_line) {
+      // q̇(0) = J⁺(q_start) Δp, as bvp.initial_guess "task_line" starts single shooting (J is
+      // square here: J⁻¹).
+      const Eigen::MatrixXd J = robot.frame_jacobian(problem.q_start, 0);
+      const Eigen::VectorXd dp =
+          robot.frame_position(problem.q_goal, 0) - robot.frame_position(problem.q_start, 0);
+      guess.qd.row(0) = J.partialPivLu().solve(dp).transpose();
+      guess.qd.row(1) = guess.qd.row(0);
+      problem.initial_guess = &guess;
+    }
     result = solver.solve(problem);
     // The whole struct, not a double member: benchmark 1.7.1's DoNotOptimize(double&) uses an
     // "+m,r" constraint that GCC 12 miscompiles here (the member read back was wrong).
@@ -244,6 +267,18 @@ void BM_Bvp(benchmark::State& state, Case* c) {
   state.counters["boundary_error"] = result.boundary_error;
   const auto [name, error] = c->accuracy();
   state.counters[name] = error;
+  // A sampled case's own samples (at its tol, not the tight run's) against the closed form, or
+  // without one against the tight reference.
+  if (c->sampled) {
+    const bool closed = !c->ex.reference.empty();
+    const geo::Trajectory& ref =
+        closed ? c->ex.reference : tight_reference(*c->scene, c->metric, c->segments);
+    const geo::Trajectory& traj = result.trajectory;
+    if (!ref.empty() && ref.t == traj.t && ref.q.cols() == traj.q.cols()) {
+      state.counters[closed ? "sampled_reference_error" : "sampled_agreement"] =
+          (traj.q - ref.q).cwiseAbs().maxCoeff();
+    }
+  }
 }
 
 /// Every case of the matrix.
@@ -251,14 +286,20 @@ std::vector<std::unique_ptr<Case>> make_cases() {
   std::vector<std::unique_ptr<Case>> cases;
   const auto add = [&cases](const Scene& scene, const std::string& metric,
                             const std::string& discretisation, const std::string& strategy,
-                            const std::string& run_json, int segments = 1) {
+                            const std::string& run_json, int segments = 1,
+                            const std::string& variant = "") {
     auto c = std::make_unique<Case>();
-    c->name = std::string(scene.name) + "/" + metric + "/" + discretisation + "/" + strategy;
+    c->name = std::string(scene.name) + "/" + metric + "/" + discretisation + "/" + strategy +
+              (variant.empty() ? "" : "-" + variant);
     c->scene = &scene;
     c->metric = metric;
     c->segments = segments;
+    c->sampled = variant.find("sampled") != std::string::npos;
+    c->task_line = variant.find("task_line") != std::string::npos;
     try {
       nlohmann::json cfg = config(scene, metric, run_json);
+      // The accuracy pass starts where the timed solve does.
+      if (c->task_line) cfg["runs"][0]["bvp"]["initial_guess"] = "task_line";
       c->ex = geo::load_experiment(cfg);
       nlohmann::json& bvp = cfg["runs"][0]["bvp"];
       bvp["tol"] = bvp["type"] == "collocation" ? 1e-12 : 1e-13;
@@ -296,6 +337,17 @@ std::vector<std::unique_ptr<Case>> make_cases() {
     add(kPaper, metric, "cvode-adams-1e-8", "shooting", run(single, cvode("adams", "1e-8")));
     add(kPaper, metric, "cvode-adams-1e-10", "shooting", run(single, cvode("adams", "1e-10")));
     add(kPaper, metric, "cvode-bdf-1e-10", "shooting", run(single, cvode("bdf", "1e-10")));
+    // The solve with its 201 samples, from the joint line and from the task line's q̇(0).
+    for (const int n : arc ? std::vector<int>{25, 40, 50} : std::vector<int>{25, 100}) {
+      for (const char* variant : {"sampled", "task_line-sampled", "task_line"})
+        add(kPaper, metric, "rk4-" + std::to_string(n), "shooting", run(single, rk4(n)), 1,
+            variant);
+    }
+    for (const int n : arc ? std::vector<int>{18} : std::vector<int>{10}) {
+      for (const char* variant : {"sampled", "task_line-sampled"})
+        add(kPaper, metric, "arkode-verner-" + std::to_string(n), "shooting",
+            run(single, arkode("verner_8_5_6", n)), 1, variant);
+    }
     add(kPaper, metric, "rk4-100", "shooting-4", run(shooting(1e-10, 4, "variational"), rk4(100)),
         4);
     add(kPaper, metric, "hs-50", "collocation", run(collocation("hermite_simpson", "exact")));

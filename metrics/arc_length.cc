@@ -86,7 +86,8 @@ struct Pullback {
 /// fixed size. With J square, G a = −Jᵀ h is J a = −h, solved with J's closed-form inverse once
 /// G's exact 1-norm rcond has passed; the tangent of every direction is then
 ///   δa = −J⁻¹ (K + T) δq − 2 J⁻¹ J̇ δv,  K = [∂_0 J a, …, ∂_{N−1} J a],
-/// the same linear map as Pullback::tangent (δJ a = K δq), formed once for all directions.
+/// the same linear map as Pullback::tangent (δJ a = K δq), formed once for all directions (and
+/// applied directly to a single one, the jerk of a sample).
 template <int N>
 struct SquareFixed {
   using MatN = Eigen::Matrix<double, N, N>;
@@ -115,22 +116,47 @@ struct SquareFixed {
     }
   }
 
+  /// G = JᵀJ is singular when its exact 1-norm reciprocal condition number 1 / (‖G‖₁ ‖G⁻¹‖₁),
+  /// the quantity pullback::reciprocal_condition gives, is below singular_rcond; G⁻¹ = J⁻¹ J⁻ᵀ
+  /// comes from the inverse of J that the solve needs anyway, not from an inverse of G
+  /// (docs/theory.md eq T4, T5). Since ‖G‖₁ <= ‖Jᵀ‖₁ ‖J‖₁ = ‖J‖∞ ‖J‖₁ and likewise for J⁻¹,
+  ///   rcond(G) >= 1 / (‖J‖₁ ‖J‖∞ ‖J⁻¹‖₁ ‖J⁻¹‖∞),
+  /// so G and G⁻¹ are formed only when that lower bound is below the threshold: the decision is
+  /// the exact test's (up to rounding within a few ulps of the threshold itself). J⁻¹ is J's
+  /// closed-form inverse (cofactors over det J): at det J = 0 it is infinite or NaN, and so is the
+  /// bound and the rcond, 0 or NaN, singular under
+  /// `!(rcond >= threshold)`.
   bool solve(double singular_rcond) {
     J_dot = v[0] * jet.dJ[0];
     for (int k = 1; k < N; ++k) J_dot += v[k] * jet.dJ[k];
     const VecN h = J_dot * v;
-    const MatN G = jet.J.transpose() * jet.J;
-    const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
-    // As pullback::reciprocal_condition; a NaN counts as singular.
-    const double rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
-    if (!(rcond >= singular_rcond)) return false;
     J_inv = jet.J.inverse();
+    const auto norm1 = [](const MatN& A) { return A.cwiseAbs().colwise().sum().maxCoeff(); };
+    const auto norm_inf = [](const MatN& A) { return A.cwiseAbs().rowwise().sum().maxCoeff(); };
+    const double bound =
+        1.0 / ((norm1(jet.J) * norm_inf(jet.J)) * (norm1(J_inv) * norm_inf(J_inv)));
+    if (!(bound >= singular_rcond)) {
+      const MatN G = jet.J.transpose() * jet.J;
+      const MatN G_inv = J_inv * J_inv.transpose();
+      const double rcond = 1.0 / (norm1(G) * norm1(G_inv));
+      if (!(rcond >= singular_rcond)) return false;
+    }
     a.noalias() = -(J_inv * h);
     return true;
   }
 
   /// da.col(c) for every column of (dq, dv), after solve() with T loaded.
   void tangent(MatIn dq, MatIn dv, MatOut da) const {
+    if (dq.cols() == 1) {  // one direction (the jerk of a sample): applied, not formed
+      const VecN dq_c = dq.col(0), dv_c = dv.col(0);
+      MatN dJ_dir = dq_c[0] * jet.dJ[0];
+      for (int k = 1; k < N; ++k) dJ_dir += dq_c[k] * jet.dJ[k];
+      VecN task_rhs = jet.T * dq_c;
+      task_rhs.noalias() += dJ_dir * a;
+      task_rhs.noalias() += 2.0 * (J_dot * dv_c);
+      da.col(0) = -(J_inv * task_rhs);
+      return;
+    }
     MatN K;
     for (int k = 0; k < N; ++k) K.col(k).noalias() = jet.dJ[k] * a;
     K += jet.T;

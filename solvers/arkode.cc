@@ -118,6 +118,25 @@ int zero_weights(N_Vector /*y*/, N_Vector ewt, void* /*user_data*/) {
   return 0;
 }
 
+/// The weighted RMS norm over the components of nonzero weight, sqrt(Σ' (x_i w_i)² / m') with m'
+/// their number (0 when there is none), in the order of N_VWrmsNorm_Serial. With the weights of
+/// base_weights() the step size and error control of ERKStep see the base state x of a system
+/// with sensitivities alone, as if it were integrated by itself.
+sunrealtype wrms_norm_of_weighted(N_Vector x, N_Vector w) {
+  const double* xd = NV_DATA_S(x);
+  const double* wd = NV_DATA_S(w);
+  const sunindextype n = NV_LENGTH_S(x);
+  double sum = 0.0;
+  sunindextype count = 0;
+  for (sunindextype j = 0; j < n; ++j) {
+    if (wd[j] == 0.0) continue;
+    const double p = xd[j] * wd[j];
+    sum += p * p;
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / static_cast<double>(count));
+}
+
 /// ERKStep memories kept at once, one per state dimension. Shooting alternates two (its
 /// variational and its plain shots); a third serves another system without evicting them.
 constexpr size_t kMaxInstances = 4;
@@ -159,8 +178,8 @@ std::optional<ArkodeOptions::Violation> ArkodeOptions::Check() const {
   if (t == nullptr) {
     std::vector<std::string> names;
     for (const ArkodeTable& entry : arkode_tables()) names.push_back(entry.name);
-    msg << "unknown ARKODE explicit table \"" << table << "\"; expected "
-        << join_alternatives(names);
+    msg << "unknown value \"" << table << "\" (no explicit table of the installed ARKODE is "
+        << "called so); expected " << join_alternatives(names);
     return Violation{"table", msg.str()};
   }
   if (steps < 0) {
@@ -237,6 +256,25 @@ struct Arkode::Callbacks {
     return fv.allFinite() ? 0 : reject_non_finite(self, t);
   }
 
+  /// The adaptive error weights: 1 / (rtol |x_i| + atol) on the base state x (the first
+  /// base_dimension() components, as ARKODE's scalar tolerances give them) and 0 on the
+  /// sensitivities, which wrms_norm_of_weighted() then leaves out: the steps are those of x
+  /// integrated alone, whether or not the variational equations ride along
+  /// (base_state_ignores_sensitivities()).
+  static int base_weights(N_Vector y, N_Vector ewt, void* user_data) {
+    const Arkode& self = *static_cast<const Arkode*>(user_data);
+    const auto yv = view(y);
+    auto w = view(ewt);
+    const Eigen::Index m = self.ode_ != nullptr ? self.ode_->base_dimension() : yv.size();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double tol = self.options_.rtol * std::abs(yv[i]) + self.options_.atol;
+      if (!(tol > 0.0)) return -1;
+      w[i] = 1.0 / tol;
+    }
+    w.tail(yv.size() - m).setZero();
+    return 0;
+  }
+
   static void error(int code, const char* module, const char* function, char* msg,
                     void* user_data) {
     if (code == ARK_WARNING) return;  // nothing ends on a warning; errors are kept for messages
@@ -305,6 +343,7 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
   // from it has them.
   if (N_VEnableFusedOps_Serial(in->y.get(), SUNTRUE) != 0) return fail("N_VEnableFusedOps_Serial");
   in->y->ops->nvlinearcombination = &linear_combination;
+  in->y->ops->nvwrmsnorm = &wrms_norm_of_weighted;
   N_VConst(0.0, in->y.get());
   in->dense.reset(N_VClone(in->y.get()));
   if (!in->dense) return fail("N_VClone");
@@ -321,8 +360,8 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
       (flag = ERKStepSetPostprocessStepFn(mem, &keep_step)) != ARK_SUCCESS)
     return fail("ERKStepSetPostprocessStepFn", flag);
   if (options_.steps == 0) {
-    if ((flag = ERKStepSStolerances(mem, options_.rtol, options_.atol)) != ARK_SUCCESS)
-      return fail("ERKStepSStolerances", flag);
+    if ((flag = ERKStepWFtolerances(mem, &Callbacks::base_weights)) != ARK_SUCCESS)
+      return fail("ERKStepWFtolerances", flag);
   } else if ((flag = ERKStepWFtolerances(mem, &zero_weights)) != ARK_SUCCESS) {
     return fail("ERKStepWFtolerances", flag);
   }

@@ -69,9 +69,12 @@ struct ArkodeOptions {
 /// for a true FSAL table (ArkodeTable::fsal: bogacki_shampine_4_2_3, dormand_prince_7_4_5).
 ///
 /// A system with sensitivities (OdeSystem::sensitivity_count() > 0) is integrated as one state,
-/// y = (x, s_1..s_k) through rhs(): the variational equations ride along with x. At fixed steps
-/// every component takes the same steps, elementwise, so x comes out bitwise as when integrated
-/// alone (base_state_ignores_sensitivities()); adaptive steps are chosen on the whole y.
+/// y = (x, s_1..s_k) through rhs(): the variational equations ride along with x. Every
+/// component takes the same steps, elementwise, and those steps are chosen on x alone: fixed, or
+/// adaptive under an error test whose weights are rtol and atol on x and zero on the s_i, with
+/// ARKODE's weighted RMS norm taken over the weighted components only (solvers/arkode.cc). So x
+/// comes out bitwise as when integrated alone (base_state_ignores_sensitivities()), and the
+/// sensitivities are integrated at x's steps without an error test of their own.
 ///
 /// One ERKStep memory per state dimension is kept (the four most recently used; shooting uses
 /// two, the variational and the plain shots), created and primed by one step of ẏ = 0 on first
@@ -99,8 +102,8 @@ class Arkode final : public Integrator {
   std::string_view name() const override { return "arkode"; }
   IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                               OdeObserver* observer) override;
-  /// Fixed steps only: an adaptive step size is chosen on the whole state.
-  bool base_state_ignores_sensitivities() const override { return options_.steps > 0; }
+  /// Fixed steps, or adaptive steps chosen on the base state alone.
+  bool base_state_ignores_sensitivities() const override { return true; }
 
  private:
   struct Callbacks;  // the SUNDIALS callbacks, with user_data = this

@@ -66,8 +66,9 @@ class Integrator {
   virtual IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                                       OdeObserver* observer) = 0;
   /// True if the base state x of a system with sensitivities comes out bitwise the same as
-  /// when x is integrated alone (fixed steps: no error control that sees the sensitivities).
-  /// Shooting then integrates a trial it expects to converge without its Jacobian.
+  /// when x is integrated alone (fixed steps, or an error control that sees x alone), and the
+  /// output times do not change the steps. Shooting then integrates a trial it expects to
+  /// converge without its Jacobian, and takes the samples from that integration.
   virtual bool base_state_ignores_sensitivities() const { return false; }
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/LU>
@@ -21,10 +22,10 @@ namespace {
 /// disturb the one being integrated.
 class Sampler final : public OdeObserver {
  public:
-  Sampler(ShootingFlow& flow, int n, Trajectory& traj)
-      : flow_(flow), n_(n), traj_(traj), qd_(n), qdd_(n), qddd_(n) {}
+  Sampler(ShootingFlow& flow, int n, Trajectory& traj, const std::vector<int>& index)
+      : index_(index), flow_(flow), n_(n), traj_(traj), qd_(n), qdd_(n), qddd_(n) {}
   void at(int k, double t, VecIn y, VecIn ydot) override {
-    const int i = index[static_cast<size_t>(k)];
+    const int i = index_[static_cast<size_t>(k)];
     if (i < 0) return;
     traj_.t[static_cast<size_t>(i)] = t;
     traj_.q.row(i) = y.head(n_);
@@ -34,9 +35,9 @@ class Sampler final : public OdeObserver {
     traj_.qddd.row(i) = qddd_;
   }
   bool ok() const { return ok_; }
-  std::vector<int> index;
 
  private:
+  const std::vector<int>& index_;
   ShootingFlow& flow_;
   int n_;
   Trajectory& traj_;
@@ -125,7 +126,8 @@ void ShootingSystem::segment_residual(int j, VecIn z, VecIn end, VecOut r) const
   }
 }
 
-bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
+bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end, OdeObserver* observer,
+                           std::span<const double> outputs) {
   // Single shooting needs ∂/∂v(0) only. With segments, every shot (the first too) integrates
   // all 2n state sensitivities, so that the integrator's workspace keeps one size and the
   // Newton iterations do not reallocate it.
@@ -134,7 +136,8 @@ bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end) {
   ode.clear_singularity();
   ode.initial_state(x.head(n_), x.tail(n_), y);
   const double ends[2] = {node_time(j), node_time(j + 1)};
-  const IntegrationResult r = integrator_.integrate(ode, ends, y, nullptr);
+  const IntegrationResult r = observer != nullptr ? integrator_.integrate(ode, outputs, y, observer)
+                                                  : integrator_.integrate(ode, ends, y, nullptr);
   count(r);
   if (!r.ok()) {
     if (ode.hit_singularity()) {
@@ -193,15 +196,30 @@ bool ShootingSystem::shoot_finite_difference(int j, VecIn z, VecIn x) {
   return true;
 }
 
-bool ShootingSystem::evaluate(VecIn z, VecOut R, bool with_jacobian) {
+bool ShootingSystem::evaluate(VecIn z, VecOut R, bool with_jacobian, Trajectory* samples) {
+  sampled_ = false;
+  const bool sampling = samples != nullptr && !with_jacobian &&
+                        integrator_.base_state_ignores_sensitivities() &&
+                        !problem_.t_samples.empty();
+  // The samples' kinematics come from a flow that is not the one integrated (plain_), as in
+  // sample().
+  std::optional<Sampler> sampler;
+  if (sampling) {
+    size_samples(*samples);
+    sampler.emplace(S_ == 1 ? *sensitive_x_ : *sensitive_v_, n_, *samples, index_);
+  }
+  size_t next = 0;
   for (int j = 0; j < S_; ++j) {
     start_state(j, z, x_);
     const bool variational = with_jacobian && exact_;
-    if (!shoot(j, x_, variational, ends_.col(j))) return false;
+    const bool outputs = sampling && segment_outputs(j, next);
+    if (!shoot(j, x_, variational, ends_.col(j), outputs ? &*sampler : nullptr, times_))
+      return false;
     const int rows = j + 1 < S_ ? 2 * n_ : n_;
     segment_residual(j, z, ends_.col(j), R.segment(2 * n_ * j, rows));
     if (with_jacobian && !exact_ && !shoot_finite_difference(j, z, x_)) return false;
   }
+  sampled_ = sampling && sampler->ok();
   return true;
 }
 
@@ -290,53 +308,64 @@ double ShootingSystem::speed_drift(VecIn z) {
   return drift;
 }
 
-bool ShootingSystem::sample(VecIn z, Trajectory& out) {
+void ShootingSystem::size_samples(Trajectory& out) const {
+  const size_t m = problem_.t_samples.size();
+  out.t.assign(m, 0.0);
+  for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) {
+    M->resize(static_cast<Eigen::Index>(m), n_);
+  }
+}
+
+bool ShootingSystem::segment_outputs(int j, size_t& next) {
   const std::vector<double>& ts = problem_.t_samples;
   const size_t m = ts.size();
-  out.t.assign(m, 0.0);
-  for (Eigen::MatrixXd* M : {&out.q, &out.qd, &out.qdd, &out.qddd}) M->resize(m, n_);
+  const double t0 = node_time(j), t1 = node_time(j + 1);
+  const bool last = j + 1 == S_;
+  times_.clear();
+  index_.clear();
+  if (next >= m || ts[next] != t0) {
+    times_.push_back(t0);
+    index_.push_back(-1);
+  }
+  for (; next < m && (ts[next] < t1 || (last && ts[next] <= t1)); ++next) {
+    times_.push_back(ts[next]);
+    index_.push_back(static_cast<int>(next));
+  }
+  if (index_.back() < 0) return false;  // no sample in this segment
+  if (times_.back() != t1) {
+    times_.push_back(t1);
+    index_.push_back(-1);
+  }
+  return true;
+}
+
+bool ShootingSystem::sample(VecIn z, Trajectory& out) {
+  size_samples(out);
   // The kinematics come from a flow that is not the one integrated (sample() integrates plain_
   // for fixed-step integrators): sensitive_x_ for single shooting, where it is otherwise unused.
   Sampler sampler(integrator_.base_state_ignores_sensitivities()
                       ? (S_ == 1 ? *sensitive_x_ : *sensitive_v_)
                       : *plain_,
-                  n_, out);
-  std::vector<double> times;
-  times.reserve(m + 2);
-  sampler.index.reserve(m + 2);
-  size_t i = 0;
+                  n_, out, index_);
+  times_.reserve(problem_.t_samples.size() + 2);
+  index_.reserve(problem_.t_samples.size() + 2);
+  size_t next = 0;
   IntegrationResult r;
   for (int j = 0; j < S_ && r.ok(); ++j) {
-    // The segment's samples, t_j <= t < t_{j+1} (t <= 1 in the last), between its own ends.
-    const double t0 = node_time(j), t1 = node_time(j + 1);
-    const bool last = j + 1 == S_;
-    times.clear();
-    sampler.index.clear();
-    if (i >= m || ts[i] != t0) {
-      times.push_back(t0);
-      sampler.index.push_back(-1);
-    }
-    for (; i < m && (ts[i] < t1 || (last && ts[i] <= t1)); ++i) {
-      times.push_back(ts[i]);
-      sampler.index.push_back(static_cast<int>(i));
-    }
-    if (sampler.index.back() < 0) continue;  // no sample in this segment
-    if (times.back() != t1) {
-      times.push_back(t1);
-      sampler.index.push_back(-1);
-    }
+    if (!segment_outputs(j, next)) continue;
     start_state(j, z, x_);
-    // The same system as the converged shots, sensitivities included, for an adaptive
-    // integrator (CVODE): it then takes the same steps, so the samples lie on the trajectory whose
-    // boundary error Newton measured, not on a re-integration with its own error. An integrator
-    // whose base state ignores the sensitivities (fixed steps) gives that trajectory bit for bit
-    // without them, at a fraction of the cost.
+    // The same system as the converged shots, sensitivities included, for an integrator whose
+    // base state depends on them: it then takes the same steps, so the samples lie on the
+    // trajectory whose boundary error Newton measured, not on a re-integration with its own
+    // error. An integrator whose base state ignores the sensitivities (every one here:
+    // Integrator::base_state_ignores_sensitivities) gives that trajectory without them, at a
+    // fraction of the cost.
     const bool plain = integrator_.base_state_ignores_sensitivities();
     ShootingFlow& ode = plain ? *plain_ : S_ == 1 ? *sensitive_v_ : *sensitive_x_;
     Eigen::VectorXd& y = plain ? y_plain_ : S_ == 1 ? y_v_ : y_x_;
     ode.clear_singularity();
     ode.initial_state(x_.head(n_), x_.tail(n_), y);
-    r = integrator_.integrate(ode, times, y, &sampler);
+    r = integrator_.integrate(ode, times_, y, &sampler);
   }
   if (!r.ok() || !sampler.ok()) {
     out = Trajectory{};
@@ -477,7 +506,29 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
   };
   double previous_norm = std::numeric_limits<double>::infinity();  // |R| of the last iterate
 
-  if (!system.evaluate(z, R, true)) {
+  // Samples taken by the plain shots of an integrator whose base state ignores the
+  // sensitivities (ShootingSystem::evaluate): those of a trial predicted to converge, and of a
+  // given first guess, which is often the solution (docs/theory.md §11: the task line of a
+  // square arc-length metric, eq T6). When that shot converges they are the answer's samples,
+  // and the sampling pass is not integrated again.
+  const bool plain_shots = integrator_->base_state_ignores_sensitivities();
+  Trajectory trial_samples;
+  Trajectory* const sample_into = problem.t_samples.empty() ? nullptr : &trial_samples;
+  bool samples_of_z = false;  // trial_samples holds the samples of z
+  // On a metric whose geodesics are straight task lines a given first guess (the task line,
+  // eq T6) is likely the solution: it is shot without its Jacobian first, which is integrated
+  // (again) only when that shot has not converged. Elsewhere a guess is only near the solution,
+  // and the first shot takes its Jacobian.
+  const bool guessed =
+      (options_.initial_velocity.has_value() || problem.initial_guess != nullptr) &&
+      problem.metric->straight_line_geodesics();
+  bool guess_converged = false;
+  if (guessed && plain_shots && system.evaluate(z, R, false, sample_into) &&
+      error_of(R) <= options_.tol) {
+    guess_converged = true;
+    samples_of_z = system.sampled();
+  }
+  if (!guess_converged && !system.evaluate(z, R, true)) {
     result.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached t = 1
     finish(system.failure, system.message + " (initial guess)");
     return result;
@@ -522,20 +573,24 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     // |R| (|R| / |R_previous|)²; when that is below tol the trials are integrated without
     // their Jacobian, and an accepted trial that has not converged after all is integrated
     // again with it. Only for integrators whose base state does not depend on the
-    // sensitivities (rk4): the iterates and residuals are then the same bit for bit, and the
-    // guess changes only the work done.
+    // sensitivities (Integrator::base_state_ignores_sensitivities: fixed steps, or an error
+    // control on the base state alone): the iterates and residuals are then the same, and the
+    // guess changes only the work done. Such a trial also takes the samples.
     const double ratio = norm / previous_norm;
-    const bool skip_jacobian = integrator_->base_state_ignores_sensitivities() &&
-                               std::isfinite(previous_norm) && norm * ratio * ratio <= options_.tol;
+    const bool skip_jacobian =
+        plain_shots && std::isfinite(previous_norm) && norm * ratio * ratio <= options_.tol;
     previous_norm = norm;
     double lambda = 1.0;
     std::string last_failure;
     for (;;) {
       z_trial = z + lambda * delta;
-      bool integrated = system.evaluate(z_trial, R_trial, !skip_jacobian);
+      bool integrated =
+          system.evaluate(z_trial, R_trial, !skip_jacobian, skip_jacobian ? sample_into : nullptr);
       bool accepted = integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm;
+      samples_of_z = accepted && system.sampled();
       if (accepted && skip_jacobian && error_of(R_trial) > options_.tol) {
         integrated = accepted = system.evaluate(z_trial, R_trial, true);
+        samples_of_z = false;
       }
       if (accepted) break;
       if (!integrated) last_failure = system.message;
@@ -551,7 +606,9 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     z.swap(z_trial);
     R.swap(R_trial);
   }
-  if (!problem.t_samples.empty()) {
+  if (samples_of_z) {
+    result.trajectory = std::move(trial_samples);
+  } else if (!problem.t_samples.empty()) {
     system.message = result.message;
     if (!system.sample(z, result.trajectory)) result.message = system.message;
   }

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <optional>
+#include <span>
+#include <vector>
 
 #include <Eigen/LU>
 
@@ -72,8 +74,14 @@ class ShootingSystem {
   ShootingFlow& flow() { return *plain_; }
 
   /// R(z) and, when `with_jacobian`, the transition blocks. False when an integration failed;
-  /// `failure` and `message` then say how.
-  bool evaluate(VecIn z, VecOut R, bool with_jacobian);
+  /// `failure` and `message` then say how. With `samples` (only without the Jacobian, and only
+  /// for an integrator whose base state ignores the sensitivities), the same shots also sample
+  /// the geodesic at problem.t_samples into *samples, as sample() would integrate them again
+  /// (the output times do not change the steps of any integrator here); sampled() then says
+  /// whether every sample was taken.
+  bool evaluate(VecIn z, VecOut R, bool with_jacobian, Trajectory* samples = nullptr);
+  /// True when the last evaluate() sampled the whole trajectory of its z.
+  bool sampled() const { return sampled_; }
   /// The dense Jacobian (unknowns() square) from the blocks of the last evaluate with the
   /// Jacobian; Newton steps do not form it (newton_step eliminates the −I blocks instead).
   void assemble_jacobian(MatOut J) const;
@@ -96,7 +104,17 @@ class ShootingSystem {
   std::string message;
 
  private:
-  bool shoot(int j, VecIn x, bool with_jacobian, VecOut end);
+  /// Segment j's integration from x; with an observer, also at `outputs` (the segment's ends
+  /// first and last).
+  bool shoot(int j, VecIn x, bool with_jacobian, VecOut end, OdeObserver* observer = nullptr,
+             std::span<const double> outputs = {});
+  /// Sizes `out` for problem.t_samples.
+  void size_samples(Trajectory& out) const;
+  /// The output times of segment j's sampling integration into times_ and index_ (the sample of
+  /// each output, −1 for a segment end that is no sample): its samples t_j <= t < t_{j+1}
+  /// (t <= 1 in the last) from sample `next` on, which is advanced past them, between its own
+  /// ends. False when the segment holds no sample.
+  bool segment_outputs(int j, size_t& next);
   bool shoot_finite_difference(int j, VecIn z, VecIn x);
   void segment_residual(int j, VecIn z, VecIn end, VecOut r) const;
   void start_state(int j, VecIn z, VecOut x) const;
@@ -120,6 +138,10 @@ class ShootingSystem {
   Eigen::MatrixXd M_, M_inverse_, identity_;
   Eigen::VectorXd rhs_, dv_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  // The sampling integrations' output times and their samples (segment_outputs()).
+  std::vector<double> times_;
+  std::vector<int> index_;
+  bool sampled_ = false;
 };
 
 /// Shooting on the initial velocity (segments = 1) or multiple shooting on the node states:

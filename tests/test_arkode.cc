@@ -312,24 +312,33 @@ TEST(ArkodeSensitivities, AgreeWithCentralDifferencesOfTheFinalState) {
   }
 }
 
-TEST(ArkodeSensitivities, FixedStepsLeaveTheBaseStateBitwiseAlone) {
-  // Every component takes the same steps, elementwise: x integrated with its sensitivities is x
-  // integrated alone, bit for bit (what base_state_ignores_sensitivities() promises shooting).
-  // Adaptive steps are chosen on the whole state, so they make no such promise.
+TEST(ArkodeSensitivities, TheBaseStateIsBitwiseThatOfThePlainIntegration) {
+  // Every component takes the same steps, elementwise, and the steps are chosen on x alone:
+  // fixed, or adaptive with zero error weights on the sensitivities. x integrated with its
+  // sensitivities is x integrated alone, bit for bit (what base_state_ignores_sensitivities()
+  // promises shooting), and so are the steps.
   const PaperCase c;
   const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
-  Arkode arkode(fixed("verner_8_5_6", 9));
-  ASSERT_TRUE(arkode.base_state_ignores_sensitivities());
-  EXPECT_FALSE(Arkode(adaptive(1e-10, 1e-12)).base_state_ignores_sensitivities());
-  GeodesicOde plain(c.metric, GeodesicOde::Sensitivity::kNone);
-  Eigen::VectorXd x(6);
-  plain.initial_state(q0, v0, x);
-  const double ends[2] = {0.0, 1.0};
-  ASSERT_TRUE(arkode.integrate(plain, ends, x, nullptr).ok());
-  using S = GeodesicOde::Sensitivity;
-  for (S s : {S::kVelocity, S::kState}) {
-    const Eigen::VectorXd y = variational_end(arkode, s);
-    EXPECT_EQ(Eigen::VectorXd(y.head(6)), x);
+  for (const ArkodeOptions& o :
+       {fixed("verner_8_5_6", 9), adaptive(1e-10, 1e-12), adaptive(1e-6, 1e-8),
+        adaptive(1e-8, 1e-10, "dormand_prince_7_4_5"), adaptive(1e-8, 1e-10, "fehlberg_13_7_8")}) {
+    SCOPED_TRACE(o.table + (o.steps > 0 ? " fixed" : " rtol " + std::to_string(o.rtol)));
+    Arkode arkode(o);
+    ASSERT_TRUE(arkode.base_state_ignores_sensitivities());
+    GeodesicOde plain(c.metric, GeodesicOde::Sensitivity::kNone);
+    Eigen::VectorXd x(6);
+    plain.initial_state(q0, v0, x);
+    const double ends[2] = {0.0, 1.0};
+    const IntegrationResult alone = arkode.integrate(plain, ends, x, nullptr);
+    ASSERT_TRUE(alone.ok()) << alone.message;
+    using S = GeodesicOde::Sensitivity;
+    for (S s : {S::kVelocity, S::kState}) {
+      IntegrationResult with;
+      const Eigen::VectorXd y = variational_end(arkode, s, &with);
+      EXPECT_EQ(Eigen::VectorXd(y.head(6)), x);
+      EXPECT_EQ(with.steps, alone.steps);
+      EXPECT_EQ(with.error_test_failures, alone.error_test_failures);
+    }
   }
 }
 
@@ -358,8 +367,10 @@ TEST(ArkodeShooting, PaperCaseMatchesClosedFormWithFewerEvaluationsThanRk4) {
   // the closed form (800 right-hand sides per solve without samples, results/BENCHMARKS.md).
   // The step ends are within 1e-10 at 5 steps (166 right-hand sides); between them the samples
   // come from the fifth-order dense output, which needs 18 (582): 20 here, for margin. Adaptive
-  // steps hold the error test on the sensitivities too, and take more. The evaluations counted
-  // are a solve's without samples, as the benchmarks time it.
+  // steps hold the error test on the base state alone (the sensitivities ride along): at rtol
+  // 1e-10 the step ends are within it, but the steps are long enough (58 per solve, measured)
+  // for the dense output between them to be 1.9e-9 off; rtol 1e-12 brings every sample within
+  // 1e-10. The evaluations counted are a solve's without samples, as the benchmarks time it.
   struct Case {
     const char* label;
     ArkodeOptions options;
@@ -368,7 +379,8 @@ TEST(ArkodeShooting, PaperCaseMatchesClosedFormWithFewerEvaluationsThanRk4) {
   };
   const Case cases[] = {{"fixed_5", fixed("verner_8_5_6", 5), 1e-7, 200},
                         {"fixed_20", fixed("verner_8_5_6", 20), 1e-10, 700},
-                        {"adaptive_1e-10", adaptive(1e-10, 1e-12), 1e-10, 1200}};
+                        {"adaptive_1e-10", adaptive(1e-10, 1e-12), 5e-9, 600},
+                        {"adaptive_1e-12", adaptive(1e-12, 1e-14), 1e-10, 1200}};
   const PaperCase paper;
   const Eigen::VectorXd q_start = paper.ik(kP1, "up"), q_goal = paper.ik(kP2, "up");
   for (const Case& c : cases) {
@@ -548,7 +560,7 @@ TEST(ArkodeFailure, InvalidOptionsNameTheField) {
   EXPECT_EQ(a.options().rtol, 1e-10);
   EXPECT_EQ(a.options().atol, 1e-12);
   EXPECT_EQ(a.options().max_steps, 100000);
-  EXPECT_FALSE(a.base_state_ignores_sensitivities());
+  EXPECT_TRUE(a.base_state_ignores_sensitivities());
   EXPECT_EQ(a.table()->order, 6);
   const auto good = make(R"({"table": "knoth_wolke_3_3", "steps": 40})");
   const auto& b = dynamic_cast<const Arkode&>(*good);

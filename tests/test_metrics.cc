@@ -635,5 +635,40 @@ TEST(ArcLengthMetric, SingularMetricReported) {
   }
 }
 
+TEST(ArcLengthMetric, SingularDecisionIsTheExactRcondOfG) {
+  // The square kernel decides from J (metrics/arc_length.cc: a lower bound on rcond(G) from J
+  // and J⁻¹, then G⁻¹ = J⁻¹ J⁻ᵀ): its decision must be the exact 1-norm rcond of G = JᵀJ,
+  // 1 / (‖G‖₁ ‖G⁻¹‖₁) with G⁻¹ formed from G here, against thresholds on either side of it,
+  // along θ3 → 0, where rcond(G) falls as θ3² (det G ∝ sin² θ3, docs/theory.md §7); not so
+  // close to it that G's own inverse, the reference, loses the digits that tell 0.9 from 1.1.
+  const PaperMobile3r robot{PaperMobile3rParams{}};
+  const Eigen::Vector3d v(0.3, -0.2, 0.5);
+  Eigen::VectorXd a(3);
+  Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 3), dv = Eigen::MatrixXd::Identity(3, 3), da(3, 3);
+  const auto norm1 = [](const Eigen::Matrix3d& A) {
+    return A.cwiseAbs().colwise().sum().maxCoeff();
+  };
+  int checked = 0;
+  for (const double q3 : {1.0, 0.3, 1e-2, 1e-3, 1e-4}) {
+    const Eigen::Vector3d q(0.3, 0.4, q3);
+    ArcLengthMetric metric(robot);
+    Eigen::MatrixXd G_dynamic(3, 3);
+    metric.tensor(q, G_dynamic);
+    const Eigen::Matrix3d G = G_dynamic;
+    const double rcond = 1.0 / (norm1(G) * norm1(G.inverse()));
+    for (const double factor : {0.5, 0.9, 1.1, 2.0}) {
+      const double threshold = factor * rcond;
+      SCOPED_TRACE("q3 = " + std::to_string(q3) + ", threshold " + std::to_string(factor) +
+                   " rcond(G)");
+      metric.set_singular_rcond(threshold);
+      const bool regular = rcond >= threshold;
+      EXPECT_EQ(metric.acceleration(q, v, a), regular);
+      EXPECT_EQ(metric.acceleration_tangent(q, v, dq, dv, a, da), regular);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 20);
+}
+
 }  // namespace
 }  // namespace geo
