@@ -51,7 +51,8 @@ file(GLOB GEO_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/metrics/*.cc
   ${CMAKE_SOURCE_DIR}/solvers/*.cc
   ${CMAKE_SOURCE_DIR}/experiments/*.cc)
-list(REMOVE_ITEM GEO_SOURCES ${CMAKE_SOURCE_DIR}/experiments/main.cc)
+list(REMOVE_ITEM GEO_SOURCES ${CMAKE_SOURCE_DIR}/experiments/main.cc
+  ${CMAKE_SOURCE_DIR}/experiments/batch_mpi.cc)
 add_library(geo_core STATIC ${GEO_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cc)
 add_dependencies(geo_core geo_version)
 target_include_directories(geo_core PUBLIC ${CMAKE_SOURCE_DIR})
@@ -64,8 +65,16 @@ target_compile_definitions(geo_core PUBLIC GEO_ROBOTS_DIR="${PROJECT_SOURCE_DIR}
   COAL_DISABLE_HPP_FCL_WARNINGS)
 target_compile_options(geo_core PRIVATE ${GEO_WARNINGS})
 
-add_executable(geodesic experiments/main.cc)
+# `geodesic batch` under mpirun (experiments/batch_mpi.h): OpenMPI from Debian when present.
+find_package(MPI COMPONENTS CXX)
+add_executable(geodesic experiments/main.cc experiments/batch_mpi.cc)
 target_link_libraries(geodesic PRIVATE geo_core CLI11::CLI11)
+if(MPI_CXX_FOUND)
+  target_link_libraries(geodesic PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(geodesic PRIVATE GEO_HAVE_MPI)
+else()
+  message(STATUS "MPI not found: geodesic batch runs in one process")
+endif()
 target_compile_options(geodesic PRIVATE ${GEO_WARNINGS})
 
 # Every bench/*.cc goes into one Google Benchmark binary.

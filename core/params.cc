@@ -157,6 +157,19 @@ double Params::positive(const std::string& key, double fallback) {
   return x;
 }
 
+bool Params::boolean(const std::string& key, bool fallback) {
+  used_.insert(key);
+  bool b = fallback;
+  if (has(key)) {
+    const nlohmann::json& value = node_.at(key);
+    if (!value.is_boolean())
+      throw ConfigError(field(key), "expected true or false, got " + type_name(value));
+    b = value.get<bool>();
+  }
+  record(key, b);
+  return b;
+}
+
 int Params::integer(const std::string& key, int fallback, int min, int max) {
   used_.insert(key);
   int n = fallback;

@@ -43,6 +43,7 @@ class Params {
   double positive(const std::string& key, double fallback);
   /// An integer in [min, max].
   int integer(const std::string& key, int fallback, int min, int max);
+  bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& fallback);
   /// A string from `choices`; the error lists them.

@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 11> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 12> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -19,6 +19,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 11> kNames{{
     {SolveStatus::kInaccurate, "inaccurate"},
     {SolveStatus::kLimitsViolated, "joint_limits_violated"},
     {SolveStatus::kMissesGoal, "misses_goal"},
+    {SolveStatus::kNoGeodesic, "no_geodesic"},
 }};
 
 }  // namespace

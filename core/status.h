@@ -20,6 +20,8 @@ enum class SolveStatus {
   kLimitsViolated,     ///< "joint_limits_violated": a plan that leaves the robot's joint limits
   kMissesGoal,         ///< "misses_goal": a plan whose execution by the real robot does not end
                        ///< at q_goal (the paper's platform plan, driven by a real drive)
+  kNoGeodesic,         ///< "no_geodesic": no smooth geodesic joins the endpoints, proved by
+                       ///< the closed form's absence (docs/theory.md §13)
 };
 
 std::string_view ToString(SolveStatus status);

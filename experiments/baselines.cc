@@ -34,8 +34,9 @@ double lu_rcond(const Eigen::MatrixXd& J, const Eigen::PartialPivLU<Eigen::Matri
   return std::isfinite(rcond) ? rcond : 0.0;
 }
 
-CartesianLineResult failed(SolveStatus status, std::string message) {
+CartesianLineResult failed(SolveStatus status, std::string message, bool started = false) {
   CartesianLineResult r;
+  r.started = started;
   r.failure = status;
   r.message = std::move(message);
   return r;
@@ -154,6 +155,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
   }
 
   CartesianLineResult out;
+  out.started = true;
   out.branch = *branch;
   Trajectory& traj = out.trajectory;
   const Eigen::Index m = static_cast<Eigen::Index>(t.size());
@@ -171,13 +173,14 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
     target.position = p0 + ti * dp;
     if (pose) target.rotation = R0 * Eigen::AngleAxisd(ti * turn.angle(), turn.axis());
     const IkResult ik = robot.inverse_kinematics(target, q_prev);
-    if (!ik.ok) return failed(SolveStatus::kInvalidInput, at.str() + "IK fails: " + ik.message);
+    if (!ik.ok)
+      return failed(SolveStatus::kInvalidInput, at.str() + "IK fails: " + ik.message, true);
     const Eigen::VectorXd q = robot.nearest_equivalent(ik.q, q_prev);
     const double miss = (robot.frame_position(q, frame) - target.position).cwiseAbs().maxCoeff();
     if (!(miss <= 1e-9 * (1.0 + target.position.cwiseAbs().maxCoeff()))) {
       std::ostringstream msg;
       msg << at.str() << "IK misses the line point by " << miss;
-      return failed(SolveStatus::kInvalidInput, msg.str());
+      return failed(SolveStatus::kInvalidInput, msg.str(), true);
     }
     const Eigen::MatrixXd J =
         pose ? robot.frame_twist_jacobian(q, frame) : robot.frame_jacobian(q, frame);
@@ -187,7 +190,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
       std::ostringstream msg;
       msg << at.str() << "the task Jacobian is singular at q = " << row_text(q) << " (rcond "
           << rcond << ")";
-      return failed(SolveStatus::kSingularJacobian, msg.str());
+      return failed(SolveStatus::kSingularJacobian, msg.str(), true);
     }
     // Differentiating the line: J q̇ = ξ; then the geodesic equation q̈ = a(q, q̇) and its
     // derivative along the flow, q⃛ = ∂a/∂q q̇ + ∂a/∂q̇ q̈.
@@ -195,7 +198,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
     const bool regular = metric.acceleration(q, qd, qdd, *data) &&
                          metric.acceleration_tangent(q, qd, qd, qdd, qdd, qddd, *data);
     if (!regular || !qd.allFinite() || !qdd.allFinite() || !qddd.allFinite())
-      return failed(SolveStatus::kSingularJacobian, at.str() + "non-finite derivatives");
+      return failed(SolveStatus::kSingularJacobian, at.str() + "non-finite derivatives", true);
     // A switch of IK solution between samples, or a singularity that the samples straddle,
     // shows as a step that the trapezoid rule on the velocities does not explain.
     if (i > 0) {
@@ -207,7 +210,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
         msg << at.str() << "the IK solution moves " << jump
             << " more than its velocity explains since t = " << t[static_cast<size_t>(i - 1)]
             << " (a switch of IK solution, or a singularity of J between the samples)";
-        return failed(SolveStatus::kInvalidInput, msg.str());
+        return failed(SolveStatus::kInvalidInput, msg.str(), true);
       }
     }
     traj.q.row(i) = q.transpose();

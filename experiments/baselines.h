@@ -44,6 +44,9 @@ std::string branch_text(const std::map<std::string, std::string>& branch);
 /// Outcome of a task line: `trajectory` is empty unless ok.
 struct CartesianLineResult {
   bool ok = false;
+  /// Whether q_start was found on an IK branch, so that the line was followed from it: only
+  /// then does a failure say something about the line rather than about the IK.
+  bool started = false;
   SolveStatus failure = SolveStatus::kNotRun;  ///< why not ok
   std::string message;
   std::map<std::string, std::string> branch;

@@ -315,6 +315,20 @@ Trajectory task_line_guess(const RobotModel& robot, const Metric& metric, const 
   return g;
 }
 
+/// The first guess of `"initial_guess": [v0]`: q̇(0) = v0, and the joint line elsewhere.
+Trajectory velocity_guess(const Eigen::VectorXd& v0, const Eigen::VectorXd& q0,
+                          const Eigen::VectorXd& q1) {
+  Trajectory g;
+  g.t = {0.0, 1.0};
+  g.q.resize(2, q0.size());
+  g.q.row(0) = q0.transpose();
+  g.q.row(1) = q1.transpose();
+  g.qd.resize(2, q0.size());
+  g.qd.row(0) = v0.transpose();
+  g.qd.row(1) = (q1 - q0).transpose();
+  return g;
+}
+
 /// The paper's way (experiments/paper_split.h): only on paper_mobile_manipulator, whose
 /// parameters it reads from the filled robot config; `wheel_metric` and `steps` from the
 /// baseline object. The endpoints must have eq 14's wheel angles.
@@ -346,7 +360,9 @@ std::unique_ptr<BvpSolver> make_paper_split(const Experiment& ex, Params& baseli
 }
 
 /// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
-RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled) {
+/// `check_endpoints` false (a batch): what depends on the endpoints is left to set_endpoints().
+RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled,
+                  bool check_endpoints) {
   Params run(node, path, &filled);
   RunSpec spec;
   spec.label = run.string("label");
@@ -354,8 +370,10 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   if (run.has("metric")) {
     Params metric = run.object("metric");
     spec.metric = make_metric(metric, *ex.robot);
-    require_regular(*spec.metric, metric, ex.q_start);
-    require_regular(*spec.metric, metric, ex.q_goal);
+    if (check_endpoints) {
+      require_regular(*spec.metric, metric, ex.q_start);
+      require_regular(*spec.metric, metric, ex.q_goal);
+    }
   }
   const bool has_integrator = run.has("integrator");
   const bool is_baseline = run.has("baseline");
@@ -449,21 +467,15 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
       throw ConfigError(field, "with via points every leg starts from its own joint line");
     if (guess.is_string()) {
       spec.guess_kind = bvp.choice("initial_guess", {"joint_line", "task_line"}, "joint_line");
-      if (spec.guess_kind == "task_line") {
+      if (spec.guess_kind == "task_line" && check_endpoints) {
         const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
         spec.guess = task_line_guess(*ex.robot, metric, ex.q_start, ex.q_goal, field);
       }
     } else {
       // A vector: q̇(0), and the joint line elsewhere.
-      const Eigen::VectorXd v0 = bvp.vector("initial_guess", ex.robot->dof());
+      spec.guess_velocity = bvp.vector("initial_guess", ex.robot->dof());
       spec.guess_kind = "vector";
-      spec.guess.t = {0.0, 1.0};
-      spec.guess.q.resize(2, ex.robot->dof());
-      spec.guess.q.row(0) = ex.q_start.transpose();
-      spec.guess.q.row(1) = ex.q_goal.transpose();
-      spec.guess.qd.resize(2, ex.robot->dof());
-      spec.guess.qd.row(0) = v0.transpose();
-      spec.guess.qd.row(1) = (ex.q_goal - ex.q_start).transpose();
+      spec.guess = velocity_guess(spec.guess_velocity, ex.q_start, ex.q_goal);
     }
   }
   const auto& bvp_entry = bvp_registry().find(bvp.string("type"), bvp.field("type"));
@@ -490,6 +502,13 @@ void find_reference(Experiment& ex) {
   }
   const bool straight = ex.metric->straight_line_geodesics();
   const bool pose = ex.metric->pose_line_geodesics();
+  // A position line is the only Euclidean geodesic between its ends, and a smooth geodesic of a
+  // pullback of it maps onto one: without the line's lift there is none (docs/theory.md §13).
+  // Rotations have more than one geodesic, so a missing pose line proves nothing.
+  ex.closed_form_applies =
+      straight && ex.robot->position_dim() == ex.robot->dof() && !ex.robot->ik_branches().empty();
+  ex.no_geodesic.clear();
+  ex.reference = Trajectory{};
   if (!straight && !pose) {
     ex.reference_note = "none: the " + std::string(ex.metric->name()) +
                         " metric's geodesics are not straight task-space lines";
@@ -499,16 +518,25 @@ void find_reference(Experiment& ex) {
       task_line(*ex.robot, *ex.metric, pose, ex.q_start, ex.q_goal, sample_times(ex.samples));
   if (!line.ok) {
     ex.reference_note = "none: " + line.message;
+    if (ex.closed_form_applies && line.started) ex.no_geodesic = line.message;
     return;
   }
   const Eigen::VectorXd end = line.trajectory.q.bottomRows(1).transpose();
   const double miss = (end - ex.q_goal).cwiseAbs().maxCoeff();
   if (!(miss < kPlanEndTol)) {
+    // The same tip position, whole turns of some revolute joints away?
+    const Eigen::VectorXd turns = (ex.q_goal - end) / (2.0 * M_PI);
+    const bool whole_turns = ((turns.array() - turns.array().round()).abs() < 1e-9).all() &&
+                             turns.cwiseAbs().maxCoeff() > 0.5;
     std::ostringstream msg;
     msg << "none: the " << (pose ? "pose" : "cartesian") << " line on IK branch "
         << branch_text(line.branch) << " ends at q = (" << end.transpose() << "), " << miss
-        << " from q_goal (the goal is on another IK branch)";
+        << " from q_goal ("
+        << (whole_turns ? "the goal's tip position, but whole turns of a joint away"
+                        : "the goal is on another IK branch")
+        << ")";
     ex.reference_note = msg.str();
+    if (ex.closed_form_applies) ex.no_geodesic = msg.str().substr(6);
     return;
   }
   ex.reference = line.trajectory;
@@ -668,6 +696,11 @@ std::vector<double> sample_times(int samples) {
 }
 
 Experiment load_experiment(const json& config, const std::string& base_dir) {
+  return load_experiment(config, base_dir, nullptr);
+}
+
+Experiment load_experiment(const json& config, const std::string& base_dir,
+                           const EndpointReader& read_endpoints) {
   Experiment ex;
   Params top(config, "", &ex.config);
   ex.name = top.string("name");
@@ -691,17 +724,24 @@ Experiment load_experiment(const json& config, const std::string& base_dir) {
   Params metric = top.object("metric");
   ex.metric = make_metric(metric, *ex.robot);
 
-  Params start = top.object("start");
-  ex.q_start = endpoint(start, *ex.robot, ex.robot->neutral());
-  Params goal = top.object("goal");
-  ex.q_goal = endpoint(goal, *ex.robot, ex.q_start);
-  // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
-  // the start. Joint goals are used exactly as given.
-  if (!goal.has("joints")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
-  require_regular(*ex.metric, start, ex.q_start);
-  require_regular(*ex.metric, goal, ex.q_goal);
-  require_within_limits(*ex.robot, start, ex.q_start);
-  require_within_limits(*ex.robot, goal, ex.q_goal);
+  const bool check_endpoints = read_endpoints == nullptr;
+  if (read_endpoints) {
+    read_endpoints(ex, top);
+    if (top.has("via")) throw ConfigError("via", "a batch plans point-to-point problems");
+  } else {
+    Params start = top.object("start");
+    ex.q_start = endpoint(start, *ex.robot, ex.robot->neutral());
+    Params goal = top.object("goal");
+    ex.q_goal = endpoint(goal, *ex.robot, ex.q_start);
+    // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
+    // the start. Joint goals are used exactly as given.
+    if (!goal.has("joints")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
+    require_regular(*ex.metric, start, ex.q_start);
+    require_regular(*ex.metric, goal, ex.q_goal);
+    require_within_limits(*ex.robot, start, ex.q_start);
+    require_within_limits(*ex.robot, goal, ex.q_goal);
+  }
+  ex.no_geodesic_policy = top.choice("on_no_geodesic", {"skip", "solve"}, "skip");
   if (top.has("via")) {
     const std::string join = top.choice("join", {"C0", "C1"}, "C0");
     if (join == "C1") {
@@ -782,7 +822,7 @@ Experiment load_experiment(const json& config, const std::string& base_dir) {
       json& filled = filled_runs.emplace_back(json::object());
       RunSpec spec;
       try {
-        spec = build_run(ex, swept.node, path, filled);
+        spec = build_run(ex, swept.node, path, filled, check_endpoints);
       } catch (const ConfigError& e) {
         // A swept value at fault is named where it was written: runs[i].sweep.<path>[k].
         for (const std::string& key : swept.paths) {
@@ -802,7 +842,71 @@ Experiment load_experiment(const json& config, const std::string& base_dir) {
   }
   find_reference(ex);
   top.finish();
+  if (!check_endpoints) {
+    for (size_t i = 0; i < ex.runs.size(); ++i) {
+      if (ex.runs[i].baseline == "paper_split") {
+        throw ConfigError("runs[" + std::to_string(i) + "].baseline",
+                          "paper_split needs endpoints with eq 14's wheel angles: not in a batch");
+      }
+    }
+    set_endpoints(ex, ex.q_start, ex.q_goal);
+  }
   return ex;
+}
+
+std::string endpoint_problem(const RobotModel& robot, const Metric& metric,
+                             const Eigen::VectorXd& q) {
+  std::ostringstream msg;
+  const double rcond = metric_rcond(metric, q);
+  if (!(rcond >= metric.singular_rcond())) {
+    msg << "the " << metric.name() << " metric is singular at q = (" << q.transpose()
+        << ") (reciprocal condition " << rcond << ")";
+    return msg.str();
+  }
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const JointInfo& joint = robot.joints()[static_cast<size_t>(j)];
+    if (!(q[j] >= joint.lower && q[j] <= joint.upper)) {
+      msg << "joint " << j << " (" << joint.name << ") = " << q[j] << " is outside its limits ["
+          << joint.lower << ", " << joint.upper << "]";
+      return msg.str();
+    }
+  }
+  return "";
+}
+
+std::vector<std::string> set_endpoints(Experiment& ex, const Eigen::VectorXd& q_start,
+                                       const Eigen::VectorXd& q_goal) {
+  ex.q_start = q_start;
+  ex.q_goal = q_goal;
+  std::vector<std::string> unusable(ex.runs.size());
+  for (size_t i = 0; i < ex.runs.size(); ++i) {
+    RunSpec& spec = ex.runs[i];
+    std::string& why = unusable[i];
+    if (spec.metric) {
+      for (const Eigen::VectorXd* q : {&q_start, &q_goal}) {
+        const double rcond = metric_rcond(*spec.metric, *q);
+        if (why.empty() && !(rcond >= spec.metric->singular_rcond())) {
+          std::ostringstream msg;
+          msg << "the run's " << spec.metric->name() << " metric is singular at q = ("
+              << q->transpose() << ")";
+          why = msg.str();
+        }
+      }
+    }
+    if (why.empty() && spec.guess_kind == "task_line") {
+      try {
+        spec.guess = task_line_guess(*ex.robot, spec.metric ? *spec.metric : *ex.metric, q_start,
+                                     q_goal, "bvp.initial_guess");
+      } catch (const ConfigError& e) {
+        why = e.what();
+      }
+    } else if (spec.guess_kind == "vector") {
+      spec.guess = velocity_guess(spec.guess_velocity, q_start, q_goal);
+    }
+    spec.unusable = why;
+  }
+  find_reference(ex);
+  return unusable;
 }
 
 const Metric& run_metric(const Experiment& ex, size_t index) {
@@ -828,6 +932,20 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   if (spec.no_slip) problem.no_slip = ex.robot->drive_base();
   if (!spec.guess.empty()) problem.initial_guess = &spec.guess;
   out.constraint = ex.robot->drive_base() ? (spec.no_slip ? "no_slip" : "none") : "";
+  // No smooth geodesic of the experiment's metric joins the endpoints (docs/theory.md §13): a
+  // BVP strategy's answer cannot be one, whatever it reports.
+  const bool no_geodesic =
+      !ex.no_geodesic.empty() && spec.baseline.empty() && metric.name() == ex.metric->name();
+  if (no_geodesic && (ex.no_geodesic_policy == "skip" || !spec.unusable.empty())) {
+    out.bvp.status = SolveStatus::kNoGeodesic;
+    out.bvp.message = "no smooth geodesic joins the endpoints: " + ex.no_geodesic + " (not solved)";
+    return out;
+  }
+  if (!spec.unusable.empty()) {
+    out.bvp.status = SolveStatus::kInvalidInput;
+    out.bvp.message = spec.unusable;
+    return out;
+  }
   // The same inputs `repeat` times: the first result is kept, the others must equal it.
   for (int r = 0; r < spec.repeat; ++r) {
     if (progress.iteration && r == 0) {
@@ -851,6 +969,12 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   out.bvp.solve_time_s = median(out.runtime_samples_s);
   if (!out.repeats_identical)
     out.bvp.message += "; the repeats differ: the solve is not deterministic";
+  if (no_geodesic) {
+    out.bvp.message = "no smooth geodesic joins the endpoints: " + ex.no_geodesic +
+                      "; the solver ended " + std::string(ToString(out.bvp.status)) + ": " +
+                      out.bvp.message;
+    out.bvp.status = SolveStatus::kNoGeodesic;
+  }
   const Trajectory& traj = out.bvp.trajectory;
   // Strategies that cannot impose the joint limits (shooting, the baselines) are checked here:
   // a plan that leaves them is no plan for this robot. 1e-9 rad of slack for round-off.
@@ -896,6 +1020,81 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   return out;
 }
 
+json run_json(const RunOutcome& o, bool with_trajectory) {
+  json run;
+  run["label"] = o.label;
+  if (!o.baseline.empty()) run["baseline"] = o.baseline;
+  if (!o.sweep_of.empty()) {
+    run["sweep_of"] = o.sweep_of;
+    run["sweep"] = o.sweep;
+  }
+  run["metric"] = o.metric;
+  if (!o.constraint.empty()) run["constraint"] = o.constraint;
+  run["status"] = std::string(ToString(o.bvp.status));
+  run["message"] = o.bvp.message;
+  run["runtime_s"] = o.bvp.solve_time_s;
+  run["runtime_samples_s"] = o.runtime_samples_s;
+  run["iterations"] = o.bvp.iterations;
+  run["rhs_evaluations"] = o.bvp.rhs_evaluations;
+  run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
+  if (o.bvp.initial_costate.size() > 0) run["initial_costate"] = vector_json(o.bvp.initial_costate);
+  run["statistics"] = o.bvp.statistics;
+  if (!o.legs.empty()) {
+    json& legs = run["legs"] = json::array();
+    for (const LegOutcome& leg : o.legs) {
+      legs.push_back({{"status", std::string(ToString(leg.status))},
+                      {"message", leg.message},
+                      {"iterations", leg.iterations},
+                      {"boundary_error", finite_or_null(leg.boundary_error)},
+                      {"length", finite_or_null(leg.length)},
+                      {"t_start", leg.t_start},
+                      {"t_end", leg.t_end},
+                      {"velocity_jump", finite_or_null(leg.velocity_jump)}});
+    }
+  }
+  if (o.has_measures) {
+    const Measures& m = o.measures;
+    run["measures"] = {{"boundary_error", finite_or_null(m.boundary_error)},
+                       {"straightness", finite_or_null(m.straightness)},
+                       {"length", finite_or_null(m.length)},
+                       {"energy", finite_or_null(m.energy)},
+                       {"speed_variation", finite_or_null(m.speed_variation)},
+                       {"max_jerk", finite_or_null(m.max_jerk)}};
+    if (o.reference_error) {
+      const bool own = o.reference_is_own;
+      run["measures"][own ? "reference_error" : "reference_distance"] =
+          finite_or_null(*o.reference_error);
+      run["measures"][own ? "reference_qd_error" : "reference_qd_distance"] =
+          finite_or_null(*o.reference_qd_error);
+    }
+    for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
+    for (const auto& [key, value] : o.under_metrics) run["measures"][key] = finite_or_null(value);
+    const Trajectory& t = o.bvp.trajectory;
+    if (!with_trajectory) return run;
+    run["trajectory"] = {{"t", t.t},
+                         {"q", matrix_rows(t.q)},
+                         {"qd", matrix_rows(t.qd)},
+                         {"qdd", matrix_rows(t.qdd)},
+                         {"qddd", matrix_rows(t.qddd)},
+                         {"task", matrix_rows(o.task)}};
+    if (o.wheels.size() > 0) run["trajectory"]["wheels"] = matrix_rows(o.wheels);
+    if (o.timed) {
+      run["timing"] = {{"duration_s", o.timed->duration},
+                       {"limiting", o.timed->limiting},
+                       {"max_velocity_ratio", o.timed->max_velocity_ratio},
+                       {"max_acceleration_ratio", o.timed->max_acceleration_ratio}};
+      run["trajectory"]["timed"] = {{"time_s", vector_json(o.timed->time)},
+                                    {"qd", matrix_rows(o.timed->qd)},
+                                    {"qdd", matrix_rows(o.timed->qdd)},
+                                    {"qddd", matrix_rows(o.timed->qddd)}};
+    }
+  } else {
+    run["measures"] = nullptr;
+    if (with_trajectory) run["trajectory"] = nullptr;
+  }
+  return run;
+}
+
 json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcomes) {
   json doc;
   doc["name"] = ex.name;
@@ -910,80 +1109,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
   doc["q_goal"] = vector_json(ex.q_goal);
   doc["reference"] = ex.reference_note;
   json& runs = doc["runs"] = json::array();
-  for (const RunOutcome& o : outcomes) {
-    json run;
-    run["label"] = o.label;
-    if (!o.baseline.empty()) run["baseline"] = o.baseline;
-    if (!o.sweep_of.empty()) {
-      run["sweep_of"] = o.sweep_of;
-      run["sweep"] = o.sweep;
-    }
-    run["metric"] = o.metric;
-    if (!o.constraint.empty()) run["constraint"] = o.constraint;
-    run["status"] = std::string(ToString(o.bvp.status));
-    run["message"] = o.bvp.message;
-    run["runtime_s"] = o.bvp.solve_time_s;
-    run["runtime_samples_s"] = o.runtime_samples_s;
-    run["iterations"] = o.bvp.iterations;
-    run["rhs_evaluations"] = o.bvp.rhs_evaluations;
-    run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
-    if (o.bvp.initial_costate.size() > 0)
-      run["initial_costate"] = vector_json(o.bvp.initial_costate);
-    run["statistics"] = o.bvp.statistics;
-    if (!o.legs.empty()) {
-      json& legs = run["legs"] = json::array();
-      for (const LegOutcome& leg : o.legs) {
-        legs.push_back({{"status", std::string(ToString(leg.status))},
-                        {"message", leg.message},
-                        {"iterations", leg.iterations},
-                        {"boundary_error", finite_or_null(leg.boundary_error)},
-                        {"length", finite_or_null(leg.length)},
-                        {"t_start", leg.t_start},
-                        {"t_end", leg.t_end},
-                        {"velocity_jump", finite_or_null(leg.velocity_jump)}});
-      }
-    }
-    if (o.has_measures) {
-      const Measures& m = o.measures;
-      run["measures"] = {{"boundary_error", finite_or_null(m.boundary_error)},
-                         {"straightness", finite_or_null(m.straightness)},
-                         {"length", finite_or_null(m.length)},
-                         {"energy", finite_or_null(m.energy)},
-                         {"speed_variation", finite_or_null(m.speed_variation)},
-                         {"max_jerk", finite_or_null(m.max_jerk)}};
-      if (o.reference_error) {
-        const bool own = o.reference_is_own;
-        run["measures"][own ? "reference_error" : "reference_distance"] =
-            finite_or_null(*o.reference_error);
-        run["measures"][own ? "reference_qd_error" : "reference_qd_distance"] =
-            finite_or_null(*o.reference_qd_error);
-      }
-      for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
-      for (const auto& [key, value] : o.under_metrics) run["measures"][key] = finite_or_null(value);
-      const Trajectory& t = o.bvp.trajectory;
-      run["trajectory"] = {{"t", t.t},
-                           {"q", matrix_rows(t.q)},
-                           {"qd", matrix_rows(t.qd)},
-                           {"qdd", matrix_rows(t.qdd)},
-                           {"qddd", matrix_rows(t.qddd)},
-                           {"task", matrix_rows(o.task)}};
-      if (o.wheels.size() > 0) run["trajectory"]["wheels"] = matrix_rows(o.wheels);
-      if (o.timed) {
-        run["timing"] = {{"duration_s", o.timed->duration},
-                         {"limiting", o.timed->limiting},
-                         {"max_velocity_ratio", o.timed->max_velocity_ratio},
-                         {"max_acceleration_ratio", o.timed->max_acceleration_ratio}};
-        run["trajectory"]["timed"] = {{"time_s", vector_json(o.timed->time)},
-                                      {"qd", matrix_rows(o.timed->qd)},
-                                      {"qdd", matrix_rows(o.timed->qdd)},
-                                      {"qddd", matrix_rows(o.timed->qddd)}};
-      }
-    } else {
-      run["measures"] = nullptr;
-      run["trajectory"] = nullptr;
-    }
-    runs.push_back(std::move(run));
-  }
+  for (const RunOutcome& o : outcomes) runs.push_back(run_json(o, true));
   return doc;
 }
 

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/params.h"
 #include "experiments/measures.h"
 #include "experiments/timing.h"
 #include "metrics/metric.h"
@@ -28,6 +29,10 @@ struct RunSpec {
   /// the joint line (BvpProblem::initial_guess).
   Trajectory guess;
   std::string guess_kind = "joint_line";
+  /// The given q̇(0) of `"initial_guess": [..]` (guess_kind "vector").
+  Eigen::VectorXd guess_velocity;
+  /// Why the run cannot be tried on the current endpoints (set_endpoints), or "".
+  std::string unusable;
   /// Plan under the no-slip constraint of the robot's drive base (`"constraint": "no_slip"`, the
   /// default on a robot with one), or without (`"none"`: a base that may slide).
   bool no_slip = false;
@@ -59,7 +64,32 @@ struct Experiment {
   Trajectory reference;
   /// "cartesian_line (...)", or "none: <why there is no reference>": the result's `reference`.
   std::string reference_note;
+  /// True when the experiment's metric has straight task-line geodesics and the robot as many
+  /// position coordinates as joints, with IK: the geodesic, if there is one, is the closed form,
+  /// so its absence proves that no smooth geodesic joins the endpoints (docs/theory.md §13).
+  bool closed_form_applies = false;
+  /// Set when closed_form_applies and the closed form does not exist: why no smooth geodesic
+  /// joins the endpoints (the straight task segment leaves the workspace, crosses the singular
+  /// set or ends on another IK branch). Runs that plan with the experiment's metric then end
+  /// `no_geodesic` (see no_geodesic_policy).
+  std::string no_geodesic;
+  /// `on_no_geodesic`: "skip" (default: such runs are not solved) or "solve" (they are solved
+  /// and their outcome reported, but their status is no_geodesic whatever the solver says).
+  std::string no_geodesic_policy = "skip";
 };
+
+/// Moves an experiment to other endpoints (a batch's problems): the parts that depend on them
+/// are rebuilt — every run's first guess and the closed-form reference. The endpoints must be
+/// regular points of the experiment's metric within the joint limits (the caller checks).
+/// Returns, per run, "" or why the run cannot be tried there (its own metric is singular at an
+/// endpoint, its task-line guess fails): run_one() then reports invalid_input without solving.
+std::vector<std::string> set_endpoints(Experiment& experiment, const Eigen::VectorXd& q_start,
+                                       const Eigen::VectorXd& q_goal);
+
+/// Why `q` cannot be an endpoint of `metric`'s geodesics on `robot` ("" when it can): the metric
+/// is singular there, or a joint is outside its limits.
+std::string endpoint_problem(const RobotModel& robot, const Metric& metric,
+                             const Eigen::VectorXd& q);
 
 /// The metric run `index` plans with: its own, or the experiment's.
 const Metric& run_metric(const Experiment& experiment, size_t index);
@@ -73,6 +103,14 @@ std::vector<double> sample_times(int samples);
 /// Relative file names in the config (a URDF's `file`) are resolved against `base_dir` (the
 /// config's folder), then robots/.
 Experiment load_experiment(const nlohmann::json& config, const std::string& base_dir = "");
+
+/// Reads the endpoints in place of `start`/`goal` (a batch's `problems`): called by
+/// load_experiment with the experiment's robot and metric built and the config's reader, it must
+/// set q_start and q_goal (or throw ConfigError).
+using EndpointReader = std::function<void(Experiment&, Params& top)>;
+/// load_experiment with the endpoints from `read_endpoints`; `via` is refused.
+Experiment load_experiment(const nlohmann::json& config, const std::string& base_dir,
+                           const EndpointReader& read_endpoints);
 
 /// One leg of a run through via points: its own BVP between consecutive points.
 struct LegOutcome {
@@ -129,6 +167,10 @@ struct Progress {
 
 /// Runs one entry of experiment.runs and computes its measures.
 RunOutcome run_one(Experiment& experiment, size_t index, const Progress& progress = {});
+
+/// A run's entry of the result document: label, status, message, runtime, iterations, statistics,
+/// measures and, with `with_trajectory`, the trajectory (and the legs and timing).
+nlohmann::json run_json(const RunOutcome& outcome, bool with_trajectory);
 
 /// The result document (config, code version, machine, time, runs).
 nlohmann::json result_document(const Experiment& experiment,

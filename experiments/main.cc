@@ -1,13 +1,17 @@
 // The `geodesic` command line: run experiment configs, compare results, list the registered parts.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,6 +19,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "experiments/batch.h"
+#include "experiments/batch_mpi.h"
+#include "experiments/batch_report.h"
 #include "experiments/experiment.h"
 #include "experiments/inspect.h"
 #include "experiments/report.h"
@@ -122,13 +129,109 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
   return all_converged ? kExitOk : kExitNotConverged;
 }
 
-/// `geodesic report`: one Markdown table per result file, to `out_path` (default stdout).
+/// "12.3 s", "4 min 5 s", "2 h 3 min".
+std::string duration_text(double s) {
+  std::ostringstream out;
+  if (!std::isfinite(s)) return "?";
+  if (s < 60) {
+    out << static_cast<int>(std::lround(s)) << " s";
+  } else if (s < 3600) {
+    out << static_cast<int>(s / 60) << " min " << static_cast<int>(std::fmod(s, 60.0)) << " s";
+  } else {
+    out << static_cast<int>(s / 3600) << " h " << static_cast<int>(std::fmod(s, 3600.0) / 60)
+        << " min";
+  }
+  return out.str();
+}
+
+/// `geodesic batch`: every run on every problem into a JSON Lines file (experiments/batch.h),
+/// on `jobs` threads (0: every core, shared among the ranks on this node) and, under mpirun, on
+/// every rank.
+int batch_command(const std::string& config_path, std::string out_path, int jobs, bool jobs_given,
+                  bool resume, bool quiet, geo::BatchTransport& transport) {
+  const bool root = transport.rank() == 0;
+  // Rank 0 alone says what is wrong; every rank stops.
+  auto fail = [&](const std::string& message) {
+    if (root) std::cerr << "error: " << message << "\n";
+    return kExitInvalid;
+  };
+  if (jobs <= 0 && jobs_given)
+    return fail("--jobs: expected a positive number of threads, got " + std::to_string(jobs));
+  if (jobs > geo::kMaxBatchJobs)
+    return fail("--jobs: at most " + std::to_string(geo::kMaxBatchJobs) + ", got " +
+                std::to_string(jobs));
+  if (!jobs_given) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    jobs = std::max(1, cores / std::max(1, transport.local_size()));
+  }
+  std::ifstream in(config_path);
+  if (!in) return fail(config_path + ": cannot open the config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  geo::Batch batch;
+  try {
+    const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
+    batch = geo::load_batch(geo::parse_config(text.str(), config_path), base_dir);
+  } catch (const geo::ConfigError& e) {
+    return fail(e.path().empty() ? config_path + ": " + e.what() : e.what());
+  }
+  if (out_path.empty()) out_path = "results/" + batch.name + ".jsonl";
+  std::error_code ec;
+  if (!resume && std::filesystem::exists(out_path, ec))
+    return fail("--out: " + out_path + " exists: give --resume to continue it, or remove it");
+  geo::BatchOptions options;
+  options.out_path = out_path;
+  options.jobs = jobs;
+  options.resume = resume;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  if (!quiet && root) {
+    std::cerr << "batch " << batch.name << ": " << batch.problems.size() << " problems x "
+              << batch.labels.size() << " runs on " << transport.size() << " process(es) x " << jobs
+              << " thread(s) into " << out_path << "\n";
+    options.progress = [tty](const geo::BatchProgress& p) {
+      const double rate = p.elapsed_s > 0 ? static_cast<double>(p.done) / p.elapsed_s : 0.0;
+      const double eta = rate > 0 ? static_cast<double>(p.total - p.done) / rate : NAN;
+      std::ostringstream line;
+      line << p.done << "/" << p.total << " done";
+      if (p.resumed > 0) line << " (+" << p.resumed << " resumed)";
+      line << ", " << std::fixed << std::setprecision(1) << rate << "/s, " << p.failed
+           << " failed, " << p.no_geodesic << " no geodesic, "
+           << (p.finished ? "took " + duration_text(p.elapsed_s) : "ETA " + duration_text(eta));
+      if (tty) {
+        std::cerr << "\r" << line.str() << "\x1b[K" << (p.finished ? "\n" : "") << std::flush;
+      } else {
+        std::cerr << line.str() << "\n";
+      }
+    };
+    options.progress_interval_s = tty ? 0.25 : 5.0;
+  }
+  geo::BatchProgress summary;
+  geo::BatchError error;
+  if (!geo::run_batch(batch, options, transport, &summary, &error)) {
+    if (root && !error.message.empty()) std::cerr << "error: " << error.message << "\n";
+    return error.invalid ? kExitInvalid : kExitFailure;
+  }
+  if (!quiet && root) std::cerr << "wrote " << out_path << "\n";
+  return kExitOk;
+}
+
+/// `geodesic report`: one Markdown table per result file, to `out_path` (default stdout); a
+/// batch's JSON Lines file (.jsonl) gets its summary (experiments/batch_report.h).
 /// Every file is read and checked before anything is written.
 int report_command(const std::vector<std::string>& result_paths, const std::string& out_path) {
   std::string text;
   for (const std::string& path : result_paths) {
     std::ifstream in(path);
     if (!in) return invalid(path + ": cannot open the result file");
+    if (std::filesystem::path(path).extension() == ".jsonl") {
+      try {
+        if (!text.empty()) text += "\n";
+        text += geo::batch_report_markdown(in, path);
+      } catch (const std::invalid_argument& e) {
+        return invalid(e.what());
+      }
+      continue;
+    }
     std::stringstream content;
     content << in.rdbuf();
     try {
@@ -237,15 +340,40 @@ int main(int argc, char** argv) {
       ->required();
   inspect->add_option("--velocity,-v", inspect_velocity, "joint velocities, \"v1,...,vn\"");
 
+  std::string batch_config, batch_out;
+  int batch_jobs = 0;
+  bool batch_resume = false, batch_quiet = false;
+  CLI::App* batch = app.add_subcommand(
+      "batch", "run an experiment on every problem of a list into a JSON Lines file");
+  batch->add_option("config", batch_config, "batch config: an experiment with problems (JSON)")
+      ->required();
+  batch->add_option("--out,-o", batch_out, "JSON Lines file (default results/<name>.jsonl)");
+  batch->add_option("--jobs,-j", batch_jobs, "worker threads (default: every core)");
+  batch->add_flag("--resume", batch_resume,
+                  "continue the --out file of an interrupted batch of the same config");
+  batch->add_flag("--quiet,-q", batch_quiet, "no progress line on stderr");
+
   CLI::App* list =
       app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
 
+  // Under mpirun a batch runs on every rank (experiments/batch_mpi.h); MPI is started before
+  // the arguments are read, so that every rank reads them.
+  std::unique_ptr<geo::BatchTransport> transport = geo::make_batch_transport(&argc, &argv);
+  const bool root = transport->rank() == 0;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (!root) return kExitInvalid;
     return invalid(e.what());
+  }
+  if (batch->parsed())
+    return batch_command(batch_config, batch_out, batch_jobs, batch->count("--jobs") > 0,
+                         batch_resume, batch_quiet, *transport);
+  if (transport->size() > 1) {
+    if (root) invalid("only batch runs on several MPI ranks");
+    return kExitInvalid;
   }
   if (run->parsed()) return run_command(config_path, out_path, quiet, verbose);
   if (report->parsed()) return report_command(result_paths, report_out);

@@ -171,7 +171,7 @@ void PaperArmPoint::fixed_jet(VecIn q, const Eigen::Vector3d* v,
 }
 
 std::map<std::string, std::vector<std::string>> PaperMobile3r::ik_branches() const {
-  return {{"elbow", {"up", "down"}}};
+  return {{"elbow", {"up", "down"}}, {"shoulder", {"front", "back"}}};
 }
 
 Eigen::VectorXd PaperMobile3r::nearest_equivalent(VecIn q, VecIn reference) const {
@@ -214,11 +214,16 @@ IkResult PaperMobile3r::inverse_kinematics(const IkTarget& target, VecIn /*seed*
   }
   const auto it = branch.find("elbow");
   const bool up = it == branch.end() || it->second == "up";
+  // The shoulder's two branches: the arm's plane facing the target (front, θ1 = atan2(y, x)) or
+  // turned away from it (back, θ1 + π), reaching over the shoulder to the radius −ρ in its plane.
+  const auto side = branch.find("shoulder");
+  const bool back = side != branch.end() && side->second == "back";
   const double c3 = std::clamp((dist * dist - l2 * l2 - l3 * l3) / (2.0 * l2 * l3), -1.0, 1.0);
   const double q3 = (up ? 1.0 : -1.0) * std::acos(c3);
-  const double q2 = std::atan2(a.z(), rho) - std::atan2(l3 * std::sin(q3), l2 + l3 * c3);
+  const double radial = back ? -rho : rho;
+  const double q2 = std::atan2(a.z(), radial) - std::atan2(l3 * std::sin(q3), l2 + l3 * c3);
   out.q.resize(3);
-  out.q << std::atan2(a.y(), a.x()), q2, q3;
+  out.q << std::atan2(a.y(), a.x()) + (back ? std::numbers::pi : 0.0), q2, q3;
   out.ok = true;
   out.residual = (end_effector_.position(out.q) - p).norm();
   return out;

@@ -21,12 +21,17 @@
 #                         no-slip geodesic by shooting and collocation;
 #  - mobile_penalty_continuation: the penalty metric's geodesics as its weight grows
 #                         (scripts/penalty_continuation.py), towards the no-slip plan;
+#  - paper_3r_batch:      10,000 random pairs of the paper arm by `geodesic batch`: which have
+#                         a smooth geodesic (the closed form), and auto against it;
+#  - puma560_ke_batch, panda_ke_batch: 1,000 random pairs each, kinetic energy, auto;
+#                         results/<name>.jsonl (not committed), results/BATCH.md and figures;
 #  - paper_3r_as_written: the refusal of the endpoints as printed (d = h = 1);
 #  - REPORT.md:           `geodesic report` of every result; figures/: scripts/plot.py.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 mkdir -p results/figures
+rm -f results/figures/*.png
 
 # Experiments in which some runs are expected not to converge (exit status 3): the sweep's
 # coarsest settings are flagged inaccurate, single shooting fails on the long motion, and the
@@ -61,9 +66,20 @@ if [ "$status" -ne 2 ] || [ -e results/paper_3r_as_written.json ]; then
 fi
 echo "paper_3r_as_written refused as expected: $(cat results/paper_3r_as_written.txt)"
 
+# The batches: every pair, every core; the summaries into results/BATCH.md. The JSON Lines files
+# are large and stay out of git (.gitignore); their summaries and figures are committed.
+batches=()
+for name in paper_3r_batch puma560_ke_batch panda_ke_batch; do
+  rm -f "results/$name.jsonl"
+  build/geodesic batch "experiments/configs/$name.json" --out "results/$name.jsonl"
+  batches+=("results/$name.jsonl")
+  /usr/bin/python3 scripts/plot_batch.py "results/$name.jsonl" --out-dir results/figures
+done
+build/geodesic report "${batches[@]}" --out results/BATCH.md
+echo "wrote results/BATCH.md"
+
 # The penalty metric continued in its weight (shooting from the joint line stalls beyond w ≈ 10).
 /usr/bin/python3 scripts/penalty_continuation.py --w-max 1000
 build/geodesic report "${results[@]}" --out results/REPORT.md
 echo "wrote results/REPORT.md"
-rm -f results/figures/*.png
 /usr/bin/python3 scripts/plot.py "${results[@]}" --out results/figures

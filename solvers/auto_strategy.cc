@@ -53,8 +53,9 @@ std::unique_ptr<BvpSolver> AutoStrategy::from_params(Params& params, int /*dof*/
   CollocationOptions collocation;
   collocation.tol = tol;
   collocation.max_time_s = max_time_s;
-  attempts.push_back(
-      {"collocation (Hermite-Simpson, 50 nodes)", std::make_unique<Collocation>(collocation)});
+  BvpSolver* polish = attempts.back().solver.get();
+  attempts.push_back({"collocation (Hermite-Simpson, 50 nodes)",
+                      std::make_unique<Collocation>(collocation), polish});
   ContinuationOptions continuation;
   continuation.max_time_s = max_time_s;
   attempts.push_back(
@@ -84,6 +85,23 @@ BvpResult AutoStrategy::solve(const BvpProblem& problem) {
     iterations += result.iterations;
     evaluations += result.rhs_evaluations;
     tried << (k == 0 ? "" : "; ") << attempts_[k].name << ": " << ToString(result.status);
+    if (result.status == SolveStatus::kConverged && attempts_[k].polish != nullptr &&
+        !result.trajectory.empty() && problem.no_slip == nullptr) {
+      BvpProblem from_here = problem;
+      from_here.initial_guess = &result.trajectory;
+      BvpResult polished = attempts_[k].polish->solve(from_here);
+      iterations += polished.iterations;
+      evaluations += polished.rhs_evaluations;
+      tried << ", polished by shooting: " << ToString(polished.status);
+      if (polished.status == SolveStatus::kConverged) {
+        polished.message = "from the collocation's trajectory: " + polished.message;
+        result = std::move(polished);
+      } else {
+        result.status = SolveStatus::kInaccurate;
+        result.message += "; its shooting polish ended " + std::string(ToString(polished.status)) +
+                          ": " + polished.message;
+      }
+    }
     if (result.status == SolveStatus::kConverged) {
       result.statistics["auto_attempt"] = static_cast<double>(k + 1);
       result.message = "auto: " + attempts_[k].name + " (attempt " + std::to_string(k + 1) +

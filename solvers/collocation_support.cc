@@ -46,8 +46,14 @@ const char* status_name(Ipopt::ApplicationReturnStatus status) {
   return "unknown Ipopt status";
 }
 
+std::mutex& ipopt_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const CollocationOptions& options,
                                                           std::string* error) {
+  const std::lock_guard<std::mutex> lock(ipopt_mutex());
   // No console journal: Ipopt never writes to stdout. Above print_level 0 its journal goes
   // to stderr.
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);

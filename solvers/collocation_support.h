@@ -11,6 +11,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <mutex>
 #include <ostream>
 #include <string>
 #include <utility>
@@ -34,6 +35,10 @@ const char* status_name(Ipopt::ApplicationReturnStatus status);
 /// ipopt.opt read from the working directory. Null, with `error` set, when that fails.
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const CollocationOptions& options,
                                                           std::string* error);
+
+/// Held around every call into Ipopt: Ipopt 3.11's MUMPS (Debian's libmumps-seq) keeps global
+/// state and is not thread-safe, so the solves of a multi-threaded batch take turns.
+std::mutex& ipopt_mutex();
 
 /// The deadline of a solve started at `started` that may take `max_time_s` seconds.
 std::chrono::steady_clock::time_point deadline(std::chrono::steady_clock::time_point started,
@@ -278,7 +283,10 @@ class IpoptSolve {
         started_(started),
         tnlp_(new TranscriptionTnlp<Transcription>(problem, deadline(started, options.max_time_s),
                                                    std::forward<Args>(args)...)) {
-    ipopt_status_ = app.OptimizeTNLP(tnlp_);
+    {
+      const std::lock_guard<std::mutex> lock(ipopt_mutex());
+      ipopt_status_ = app.OptimizeTNLP(tnlp_);
+    }
     max_defect_ = tnlp_->max_defect();
   }
 

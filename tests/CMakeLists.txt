@@ -2,7 +2,8 @@
 # Every tests/test_*.cc but the three special binaries below goes into geo_tests.
 file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
 list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_conformance.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_batch.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_conformance.cc)
 add_executable(geo_tests ${GEO_TEST_SOURCES})
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
 include(GoogleTest)
@@ -32,9 +33,14 @@ target_compile_options(geo_conformance_tests PRIVATE ${GEO_WARNINGS})
 gtest_discover_tests(geo_conformance_tests)
 
 # The command line, run as a user would: exit codes, messages, files written or not.
-add_executable(geo_cli_tests test_cli.cc)
+add_executable(geo_cli_tests test_cli.cc test_cli_batch.cc)
 target_link_libraries(geo_cli_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(geo_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(geo_cli_tests PRIVATE
   GEODESIC_BIN="$<TARGET_FILE:geodesic>" SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(geo_cli_tests geodesic)
+# The batch over MPI ranks, where mpirun is installed (OpenMPI, docs/batch.md).
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(geo_cli_tests PRIVATE GEO_TEST_MPIRUN="${MPIEXEC_EXECUTABLE}")
+endif()
 gtest_discover_tests(geo_cli_tests)

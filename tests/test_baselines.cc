@@ -95,11 +95,21 @@ TEST(Baselines, BranchOfAnIkSolutionIsFound) {
     ASSERT_TRUE(branch) << why;
     EXPECT_EQ(branch->at("elbow"), elbow);
   }
-  // The same point reached with θ1 facing away from it (θ1 + π, π − θ2 family): IK faces the
-  // target, so no branch reproduces this configuration.
-  const Eigen::Vector3d away(0.2 + std::numbers::pi, -0.3 + std::numbers::pi, 0.8);
-  EXPECT_FALSE(ik_branch_of(c.robot, away, &why));
-  EXPECT_NE(why.find("is on no IK branch"), std::string::npos) << why;
+  // A configuration with the arm's plane turned away from its tip (θ2 past π/2: reaching over
+  // the shoulder) is on a shoulder=back branch, whose IK reproduces it up to whole turns.
+  for (const Eigen::Vector3d q :
+       {Eigen::Vector3d(0.2, 2.5, 0.8), Eigen::Vector3d(-1.0, 2.0, -0.7)}) {
+    const auto branch = ik_branch_of(c.robot, q, &why);
+    ASSERT_TRUE(branch) << why;
+    EXPECT_EQ(branch->at("shoulder"), "back");
+    EXPECT_EQ(branch->at("elbow"), q[2] > 0 ? "up" : "down");
+    IkTarget target;
+    target.position = c.robot.frame_position(q, 0);
+    target.branch = *branch;
+    const IkResult ik = c.robot.inverse_kinematics(target, q);
+    ASSERT_TRUE(ik.ok) << ik.message;
+    EXPECT_LT((c.robot.nearest_equivalent(ik.q, q) - q).cwiseAbs().maxCoeff(), 1e-12);
+  }
 }
 
 std::vector<double> times(int samples) { return sample_times(samples); }
@@ -246,7 +256,8 @@ TEST(BaselineRuns, NoReferenceWhenTheGoalIsOnAnotherBranch) {
   config["goal"]["elbow"] = "down";
   Experiment ex = load_experiment(config);
   EXPECT_TRUE(ex.reference.empty());
-  EXPECT_TRUE(ex.reference_note.starts_with("none: the cartesian line on IK branch elbow=up ends"))
+  EXPECT_TRUE(ex.reference_note.starts_with(
+      "none: the cartesian line on IK branch elbow=up, shoulder=front ends"))
       << ex.reference_note;
   const RunOutcome line = run_one(ex, 3);
   EXPECT_EQ(line.bvp.status, SolveStatus::kInvalidInput);

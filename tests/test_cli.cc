@@ -23,6 +23,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/cli_test_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -32,23 +34,9 @@ constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 2;
 constexpr int kExitNotConverged = 3;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string quoted = "'";
-  for (char c : s) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
+using geo::cli_test::read_text;
+using geo::cli_test::shell_quote;
+using geo::cli_test::write_text;
 
 /// A fresh directory under the system temp dir, removed with everything in it.
 class TempDir {
@@ -277,6 +265,12 @@ const BadInput kBadInputs[] = {
      set("/runs/0/bvp/type", "multiple_shooting"),
      {"runs[0].bvp.type: unknown BVP strategy \"multiple_shooting\"; expected \"collocation\", "
       "\"shooting\", \"continuation\" or \"auto\""}},
+    {"unknown_arkode_table",
+     set("/runs/0/integrator", json{{"type", "arkode"}, {"table", "runge_kutta_9"}}),
+     {"runs[0].integrator.table: unknown value \"runge_kutta_9\"", "verner_8_5_6"}},
+    {"auto_given_an_option_it_does_not_take",
+     set("/runs/0/bvp", json{{"type", "auto"}, {"segments", 4}}),
+     {"runs[0].bvp.segments: unknown field; accepted here:", "max_time_s", "tol"}},
     {"unknown_jacobian",
      set("/runs/0/bvp/jacobian", "broyden"),
      {"runs[0].bvp.jacobian: unknown value \"broyden\"; expected \"variational\" or "

@@ -101,13 +101,19 @@ json run_config(const std::string& text) {
 TEST(ExperimentChecks, CollocationAcrossTheWheelsSingularSetIsNotConverged) {
   // The straight platform line from (θr, θl) = (1, 0.6) to (−1, −0.6) passes the origin, where
   // s = θr + θl = 0 and the exact wheel metric is singular: no geodesic exists. No trapezoidal
-  // node lands on s = 0, and the defects vanish, but the speed jumps: not "converged".
-  const json doc = run_config(R"({"name": "w", "samples": 51,
+  // node lands on s = 0, and the defects vanish, but the speed jumps: not "converged". The
+  // closed form's absence already says so (no_geodesic); "solve" runs the solver all the same,
+  // and its own verdict must not be "converged" either.
+  const json doc = run_config(R"({"name": "w", "samples": 51, "on_no_geodesic": "solve",
     "robot": {"model": "differential_drive"}, "metric": {"type": "wheel_arc_length"},
     "start": {"joints": [1.0, 0.6]}, "goal": {"joints": [-1.0, -0.6]},
     "runs": [{"label": "c", "bvp": {"type": "collocation", "scheme": "trapezoidal"}}]})");
   const json& run = doc["runs"][0];
-  EXPECT_NE(run["status"], "converged") << run["message"];
+  EXPECT_EQ(run["status"], "no_geodesic") << run["message"];
+  const std::string message = run["message"];
+  EXPECT_NE(message.find("no smooth geodesic joins the endpoints"), std::string::npos) << message;
+  EXPECT_NE(message.find("; the solver ended "), std::string::npos) << message;
+  EXPECT_EQ(message.find("; the solver ended converged"), std::string::npos) << message;
   EXPECT_GT(run["statistics"]["speed_drift"].get<double>(), 1e-3);
 }
 
