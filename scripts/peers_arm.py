@@ -220,7 +220,9 @@ def ik(p, up=True, theta1_near=None):
 def closed_form(q_start, q_goal, t):
     """The exact geodesic (T6): IK(p0 + t (p1 − p0)) on q_start's branch, θ1 kept continuous.
 
-    Returns (q of shape (len(t), 3), miss): miss = max |q(1) − q_goal|, ~0 when the line reaches
+    Returns (q of shape (len(t), 3), miss): miss = the larger of max |q(0) − q_start| and
+    max |q(1) − q_goal|, ~0 when the line starts at q_start (this IK has the shoulder facing
+    the target only: a q_start reaching over its shoulder is on no branch of it) and reaches
     q_goal on that branch."""
     p0, p1 = position(q_start), position(q_goal)
     up = q_start[2] > 0.0
@@ -229,4 +231,5 @@ def closed_form(q_start, q_goal, t):
     for i, ti in enumerate(t):
         out[i] = ik(p0 + ti * (p1 - p0), up, prev)
         prev = out[i, 0]
-    return out, float(np.max(np.abs(out[-1] - np.asarray(q_goal))))
+    start_miss = float(np.max(np.abs(out[0] - np.asarray(q_start))))
+    return out, max(start_miss, float(np.max(np.abs(out[-1] - np.asarray(q_goal)))))

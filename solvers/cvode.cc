@@ -225,10 +225,7 @@ bool Cvode::prepare(int m, int k, std::string& message) {
       return fail("CVodeSensInit", flag);
     if ((flag = CVodeSensEEtolerances(mem)) != CV_SUCCESS)
       return fail("CVodeSensEEtolerances", flag);
-    // The sensitivities stay out of the local error test (and so out of the step size and
-    // order selection): CVODE steps on x alone, as without them (base_state_ignores_
-    // sensitivities()).
-    if ((flag = CVodeSetSensErrCon(mem, SUNFALSE)) != CV_SUCCESS)
+    if ((flag = CVodeSetSensErrCon(mem, SUNTRUE)) != CV_SUCCESS)
       return fail("CVodeSetSensErrCon", flag);
   }
   instance_ = std::move(in);

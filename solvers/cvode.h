@@ -29,11 +29,8 @@ struct CvodeOptions {
 /// the stop time is t_out.back(), so no step ever evaluates F beyond it.
 ///
 /// A system with sensitivities (OdeSystem::sensitivity_count() = k > 0, y = (x, s_1..s_k)) is
-/// integrated as CVODES forward sensitivities: x by CVODE, the s_i by the staggered corrector
-/// after x's, at x's steps: the sensitivities are not in the local error test
-/// (CVodeSetSensErrCon false; their corrector's tolerances are estimated from rtol and atol), so
-/// the steps and the order are chosen on x alone and x comes out as when integrated without
-/// them (base_state_ignores_sensitivities(); tests/test_cvode.cc checks it bit for bit).
+/// integrated as CVODES forward sensitivities: x by CVODE, the s_i by the staggered corrector,
+/// with the sensitivities in the local error test (tolerances estimated from rtol and atol).
 /// Their right-hand side is the system's own rhs() on the assembled y: all k tangents of f at
 /// once, the exact derivative of ẋ = f(t, x).
 ///
@@ -58,8 +55,6 @@ class Cvode final : public Integrator {
   std::string_view name() const override { return "cvode"; }
   IntegrationResult integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                               OdeObserver* observer) override;
-  /// The steps are chosen on the base state alone (the sensitivities are out of the error test).
-  bool base_state_ignores_sensitivities() const override { return true; }
 
  private:
   struct Callbacks;  // the SUNDIALS callbacks, with user_data = this

@@ -153,8 +153,8 @@ TEST(GeodesicOdeJacobian, MatchesCentralDifferencesOfBaseRhs) {
 
 TEST(CvodeSensitivities, AgreeWithRk4OnTheVariationalSystem) {
   // RK4 with 2000 steps integrates (x, S) as one system with a global error ~1e-14 here; CVODES
-  // integrates x and S separately (staggered corrector, at the steps of x: the sensitivities
-  // are not in the error test). Both must agree to a small multiple of rtol.
+  // integrates x and S separately (staggered corrector, sensitivities in the error test). Both
+  // must agree to a small multiple of rtol.
   using S = GeodesicOde::Sensitivity;
   for (S s : {S::kVelocity, S::kState}) {
     Rk4 rk4(2000);
@@ -209,35 +209,6 @@ TEST(CvodeSensitivities, AgreeWithFiniteDifferencesOfTheFinalState) {
     }
     record(s == S::kState ? "fd_state" : "fd_velocity", worst);
     EXPECT_LE(worst, 1e-6);
-  }
-}
-
-TEST(CvodeSensitivities, LeaveTheBaseStateBitwiseAlone) {
-  // The sensitivities are out of the error test (CVodeSetSensErrCon false) and corrected after
-  // the state (staggered): CVODE takes the steps of x alone, so x integrated with its
-  // sensitivities is x integrated without them, bit for bit (what
-  // base_state_ignores_sensitivities() promises shooting).
-  const PaperCase c;
-  const Eigen::VectorXd q0 = c.ik(kP1, "up"), v0 = c.ik(kP2, "up") - q0;
-  using S = GeodesicOde::Sensitivity;
-  for (Method method : {Method::kAdams, Method::kBdf}) {
-    for (const double rtol : {1e-6, 1e-10}) {
-      SCOPED_TRACE(std::string(method_name(method)) + " rtol " + std::to_string(rtol));
-      Cvode cvode(options(method, rtol, 1e-12));
-      ASSERT_TRUE(cvode.base_state_ignores_sensitivities());
-      GeodesicOde plain(c.metric, S::kNone);
-      Eigen::VectorXd x(6);
-      plain.initial_state(q0, v0, x);
-      const double ends[2] = {0.0, 1.0};
-      const IntegrationResult alone = cvode.integrate(plain, ends, x, nullptr);
-      ASSERT_TRUE(alone.ok()) << alone.message;
-      for (S s : {S::kVelocity, S::kState}) {
-        IntegrationResult with;
-        const Eigen::VectorXd y = variational_end(cvode, s, &with);
-        EXPECT_EQ(Eigen::VectorXd(y.head(6)), x);
-        EXPECT_EQ(with.steps, alone.steps);
-      }
-    }
   }
 }
 

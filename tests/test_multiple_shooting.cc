@@ -209,13 +209,11 @@ TEST(MultipleShooting, ShippedLongMotionConfigShowsTheSame) {
   ASSERT_EQ(ex.runs.size(), 5u);
   const RunOutcome single = run_one(ex, 0), multiple = run_one(ex, 1);
   EXPECT_EQ(single.bvp.status, SolveStatus::kIntegrationFailed) << single.bvp.message;
-  // CVODE does not step over the singular set the first shot runs into: its error control
-  // (on the state alone, not the sensitivities, which blow up there) takes it onto the singular
-  // set itself, th3 = 0 at t = 0.33 (the config's description), where the metric refuses the
-  // step; reported as the singular metric it is, with where.
+  // CVODE cannot step over the singular set the first shot runs into: it stalls short of it,
+  // and the stall is reported as the singular metric it is.
   const RunOutcome cvode = run_one(ex, 2);
   EXPECT_EQ(cvode.bvp.status, SolveStatus::kSingularMetric) << cvode.bvp.message;
-  EXPECT_NE(cvode.bvp.message.find("singular at t = 0.33"), std::string::npos) << cvode.bvp.message;
+  EXPECT_NE(cvode.bvp.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << cvode.bvp.message;
   // Collocation from the same joint-line guess needs no shot to survive: it converges too.
   for (size_t i = 3; i < 5; ++i) {
     const RunOutcome colloc = run_one(ex, i);
