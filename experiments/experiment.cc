@@ -492,6 +492,10 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
   return spec;
 }
 
+/// A task line that fails at fewer samples is tried again at about this many before its
+/// verdict counts (docs/theory.md §13).
+constexpr int kCertificateSamples = 2001;
+
 /// The closed-form reference (docs/theory.md §2, §4): for metrics whose geodesics are straight
 /// task lines, the cartesian line through IK; for the pose metric of a 6-joint arm, the pose
 /// line; when it exists and ends at q_goal.
@@ -514,8 +518,37 @@ void find_reference(Experiment& ex) {
                         " metric's geodesics are not straight task-space lines";
     return;
   }
-  const CartesianLineResult line =
+  CartesianLineResult line =
       task_line(*ex.robot, *ex.metric, pose, ex.q_start, ex.q_goal, sample_times(ex.samples));
+  // A failure at coarse samples may be the jump test misjudging a strongly curved lift (near
+  // an endpoint close to the singular set): the verdict is the line's on a grid of about
+  // kCertificateSamples times, then (for a jump) ten times finer, grids that contain the samples
+  // and whose rows give the reference when it exists. Measured on 3000 random pairs of the paper
+  // arm: at 21 samples the jump test misjudges 95 lifts, at 2001 times 3 (docs/theory.md §13).
+  for (const int level : {kCertificateSamples, 10 * kCertificateSamples}) {
+    if (line.ok || !line.started || ex.samples >= level) break;
+    if (line.message.find("more than its velocity explains") == std::string::npos &&
+        level > kCertificateSamples)
+      break;  // IK failed or J was singular at a sample: no finer grid changes that
+    const int k = (level - 2) / (ex.samples - 1) + 1;
+    CartesianLineResult fine = task_line(*ex.robot, *ex.metric, pose, ex.q_start, ex.q_goal,
+                                         sample_times((ex.samples - 1) * k + 1));
+    if (fine.ok) {
+      Trajectory& f = fine.trajectory;
+      Trajectory coarse;
+      coarse.t = sample_times(ex.samples);
+      for (Eigen::MatrixXd* M : {&coarse.q, &coarse.qd, &coarse.qdd, &coarse.qddd})
+        M->resize(ex.samples, f.q.cols());
+      for (Eigen::Index i = 0; i < ex.samples; ++i) {
+        coarse.q.row(i) = f.q.row(i * k);
+        coarse.qd.row(i) = f.qd.row(i * k);
+        coarse.qdd.row(i) = f.qdd.row(i * k);
+        coarse.qddd.row(i) = f.qddd.row(i * k);
+      }
+      f = std::move(coarse);
+    }
+    line = std::move(fine);
+  }
   if (!line.ok) {
     ex.reference_note = "none: " + line.message;
     if (ex.closed_form_applies && line.started) ex.no_geodesic = line.message;

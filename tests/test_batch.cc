@@ -89,5 +89,34 @@ TEST(BatchProblems, CrossingTheWaistAxisHasNoSmoothGeodesic) {
   EXPECT_LT(*found.reference_error, 1e-9);
 }
 
+TEST(BatchProblems, CoarseSamplesDoNotMisjudgeACurvedLift) {
+  // Two pairs whose lifts bend hard near an endpoint close to the singular set (θ3 small):
+  // at 21 samples, and for the second also at 2001, the IK solution moves more between two
+  // samples than the trapezoid rule on its velocities explains, yet the lift is smooth. The
+  // verdict is taken on finer grids, so the closed form is found — the same at 21 samples as at
+  // 20001, and its rows are the fine line's at the sample times.
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> pairs[] = {
+      {{-1.918649675470224, -2.0625967669341083, -0.11757794202508842},
+       {-1.8047611106523906, -3.0614651158962944, -0.8115798550530533}},
+      {{-1.3732272086999184, 0.4403213359103848, -2.3153800262200255},
+       {-2.58986299422962, -0.585311408092724, -0.018161800102688197}}};
+  for (const auto& [q0, q1] : pairs) {
+    json config = paper_batch(nullptr);
+    config.erase("problems");
+    config["start"] = {{"joints", {q0[0], q0[1], q0[2]}}};
+    config["goal"] = {{"joints", {q1[0], q1[1], q1[2]}}};
+    config["samples"] = 21;
+    const Experiment coarse = load_experiment(config);
+    ASSERT_FALSE(coarse.reference.empty()) << coarse.reference_note;
+    config["samples"] = 20001;
+    const Experiment fine = load_experiment(config);
+    ASSERT_FALSE(fine.reference.empty()) << fine.reference_note;
+    for (Eigen::Index i = 0; i < 21; ++i) {
+      EXPECT_LT((coarse.reference.q.row(i) - fine.reference.q.row(i * 1000)).cwiseAbs().maxCoeff(),
+                1e-12);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace geo
