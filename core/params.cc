@@ -170,6 +170,16 @@ bool Params::boolean(const std::string& key, bool fallback) {
   return b;
 }
 
+double Params::bounded(const std::string& key, double fallback, double lo, double hi) {
+  const double x = number(key, fallback);
+  if (!(x >= lo && x <= hi)) {
+    std::ostringstream msg;
+    msg << "expected a number in [" << lo << ", " << hi << "], got " << x;
+    throw ConfigError(field(key), msg.str());
+  }
+  return x;
+}
+
 int Params::integer(const std::string& key, int fallback, int min, int max) {
   used_.insert(key);
   int n = fallback;

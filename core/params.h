@@ -41,6 +41,8 @@ class Params {
   double number(const std::string& key, double fallback);
   /// A finite number > 0.
   double positive(const std::string& key, double fallback);
+  /// A number in [lo, hi] (a tolerance, a time limit: every value outside is meaningless).
+  double bounded(const std::string& key, double fallback, double lo, double hi);
   /// An integer in [min, max].
   int integer(const std::string& key, int fallback, int min, int max);
   bool boolean(const std::string& key, bool fallback);
@@ -78,6 +80,12 @@ class Params {
   nlohmann::json* filled_;
   std::set<std::string> used_;
 };
+
+/// The meaningful ranges of tolerances and time limits (docs/ and the README's config table):
+/// a tolerance below kMinTol is below double round-off on joint angles of order 1, one above
+/// kMaxTol accepts a plan that misses its goal; a run may take from kMinTimeS to kMaxTimeS.
+inline constexpr double kMinTol = 1e-15, kMaxTol = 1e-2;
+inline constexpr double kMinTimeS = 1e-3, kMaxTimeS = 86400.0;
 
 /// Parses a config document. Malformed JSON throws ConfigError at path `source` (the file);
 /// a number JSON can hold but a double cannot (1e999) throws at the field that holds it.

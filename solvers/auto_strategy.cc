@@ -38,8 +38,8 @@ AutoStrategy::~AutoStrategy() = default;
 
 std::unique_ptr<BvpSolver> AutoStrategy::from_params(Params& params, int /*dof*/,
                                                      std::unique_ptr<Integrator> integrator) {
-  const double tol = params.positive("tol", 1e-10);
-  const double max_time_s = params.positive("max_time_s", 60.0);
+  const double tol = params.bounded("tol", 1e-10, kMinTol, kMaxTol);
+  const double max_time_s = params.bounded("max_time_s", 60.0, kMinTimeS, kMaxTimeS);
   Integrator& shared = *integrator;
   const auto lent = [&shared] { return std::make_unique<BorrowedIntegrator>(shared); };
   std::vector<Attempt> attempts;

@@ -359,15 +359,15 @@ std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
                      "hermite_simpson"
                  ? CollocationScheme::kHermiteSimpson
                  : CollocationScheme::kTrapezoidal;
-  o.tol = params.positive("tol", o.tol);
+  o.tol = params.bounded("tol", o.tol, kMinTol, kMaxTol);
   o.max_iterations = params.integer("max_iterations", o.max_iterations, 0, 100000);
   o.hessian = params.choice("hessian", {"exact", "limited-memory"}, "exact") == "exact"
                   ? CollocationOptions::Hessian::kExact
                   : CollocationOptions::Hessian::kLimitedMemory;
   o.linear_solver = params.string("linear_solver", o.linear_solver);
   o.print_level = params.integer("print_level", o.print_level, 0, 12);
-  o.max_time_s = params.positive("max_time_s", o.max_time_s);
-  o.speed_tol = params.positive("speed_tol", o.speed_tol);
+  o.max_time_s = params.bounded("max_time_s", o.max_time_s, kMinTimeS, kMaxTimeS);
+  o.speed_tol = params.bounded("speed_tol", o.speed_tol, kMinTol, 1.0);
   std::string error;
   if (!o.IsValid(&error)) {
     const size_t colon = error.find(':');

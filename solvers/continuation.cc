@@ -39,7 +39,7 @@ std::unique_ptr<BvpSolver> Continuation::from_params(Params& params, int dof,
   o.initial_step = params.positive("initial_step", o.initial_step);
   o.min_step = params.positive("min_step", o.min_step);
   o.max_steps = params.integer("max_steps", o.max_steps, 1, 100000);
-  o.max_time_s = params.positive("max_time_s", o.max_time_s);
+  o.max_time_s = params.bounded("max_time_s", o.max_time_s, kMinTimeS, kMaxTimeS);
   std::string error;
   if (!o.IsValid(&error)) {
     const size_t colon = error.find(':');

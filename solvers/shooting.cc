@@ -425,7 +425,7 @@ Shooting::Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> i
 std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
                                                  std::unique_ptr<Integrator> integrator) {
   ShootingOptions o;
-  o.tol = params.positive("tol", o.tol);
+  o.tol = params.bounded("tol", o.tol, kMinTol, kMaxTol);
   o.max_iterations = params.integer("max_iterations", o.max_iterations, 0, 100000);
   o.segments = params.integer("segments", o.segments, 1, ShootingOptions::kMaxSegments);
   o.jacobian = params.choice("jacobian", {"variational", "finite_difference"}, "variational") ==
@@ -433,7 +433,7 @@ std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
                    ? ShootingOptions::Jacobian::kVariational
                    : ShootingOptions::Jacobian::kFiniteDifference;
   o.min_step = params.positive("min_step", o.min_step);
-  o.speed_tol = params.positive("speed_tol", o.speed_tol);
+  o.speed_tol = params.bounded("speed_tol", o.speed_tol, kMinTol, 1.0);
   if (params.has("initial_velocity")) o.initial_velocity = params.vector("initial_velocity", dof);
   std::string error;
   if (!o.IsValid(dof, &error)) {
