@@ -75,7 +75,12 @@ nlohmann::json parse_config(const std::string& text, const std::string& source) 
   FieldTracker tracker;
   try {
     return nlohmann::json::parse(
-        text, [&tracker](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+        text, [&tracker, &source](int depth, nlohmann::json::parse_event_t event,
+                                  nlohmann::json& parsed) {
+          if (depth > kMaxConfigDepth) {
+            throw ConfigError(source, "nested deeper than " + std::to_string(kMaxConfigDepth) +
+                                          " levels: not a config");
+          }
           return tracker.on_event(event, parsed);
         });
   } catch (const nlohmann::json::parse_error& e) {

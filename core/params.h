@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <initializer_list>
 #include <set>
 #include <stdexcept>
@@ -86,6 +87,11 @@ class Params {
 /// kMaxTol accepts a plan that misses its goal; a run may take from kMinTimeS to kMaxTimeS.
 inline constexpr double kMinTol = 1e-15, kMaxTol = 1e-2;
 inline constexpr double kMinTimeS = 1e-3, kMaxTimeS = 86400.0;
+
+/// A config is at most this many bytes and nests at most this deep (the deepest shipped one
+/// nests 6 levels).
+inline constexpr std::size_t kMaxConfigBytes = 16u << 20;
+inline constexpr int kMaxConfigDepth = 64;
 
 /// Parses a config document. Malformed JSON throws ConfigError at path `source` (the file);
 /// a number JSON can hold but a double cannot (1e999) throws at the field that holds it.

@@ -1,8 +1,10 @@
 // The `geodesic` command line: run experiment configs, compare results, list the registered parts.
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -37,8 +39,66 @@ constexpr int kExitFailure = 1;       // I/O trouble writing the result
 constexpr int kExitInvalid = 2;       // invalid input: nothing is written
 constexpr int kExitNotConverged = 3;  // the result is written; some run did not converge
 
+/// The whole of a config file, at most geo::kMaxConfigBytes (`geodesic run /dev/zero` must end):
+/// false with `error` set when it cannot be read or is larger.
+bool read_config(const std::string& path, std::string* text, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open the config file";
+    return false;
+  }
+  text->clear();
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text->append(buffer, static_cast<size_t>(in.gcount()));
+    if (text->size() > geo::kMaxConfigBytes) {
+      *error = path + ": larger than the limit of " + std::to_string(geo::kMaxConfigBytes >> 20) +
+               " MB for a config file";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// An error message as one printable line of at most kMaxErrorChars bytes: control characters
+/// and bytes that are not valid UTF-8 escaped (\n, \xNN), input echoed at length cut short.
+std::string one_line(const std::string& message) {
+  constexpr size_t kMaxErrorChars = 1000;
+  std::string out;
+  char hex[8];
+  for (size_t i = 0; i < message.size() && out.size() < kMaxErrorChars;) {
+    const auto c = static_cast<unsigned char>(message[i]);
+    // The length of a valid UTF-8 sequence starting here, or 0.
+    size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n > 1 && (i + n > message.size() || c == 0xC0 || c == 0xC1 || c > 0xF4)) n = 0;
+    for (size_t k = 1; k < n; ++k) {
+      if ((static_cast<unsigned char>(message[i + k]) >> 6) != 0x2) n = 0;
+    }
+    if (n == 1 && (c < 0x20 || c == 0x7F)) {
+      out += c == '\n' ? "\\n" : c == '\r' ? "\\r" : c == '\t' ? "\\t" : "";
+      if (c != '\n' && c != '\r' && c != '\t') {
+        std::snprintf(hex, sizeof hex, "\\x%02X", c);
+        out += hex;
+      }
+      ++i;
+    } else if (n == 0) {
+      std::snprintf(hex, sizeof hex, "\\x%02X", c);
+      out += hex;
+      ++i;
+    } else {
+      out.append(message, i, n);
+      i += n;
+    }
+    if (out.size() >= kMaxErrorChars && i < message.size()) {
+      out += " … (" + std::to_string(message.size() - i) + " more bytes)";
+      break;
+    }
+  }
+  return out;
+}
+
 int invalid(const std::string& message) {
-  std::cerr << "error: " << message << "\n";
+  std::cerr << "error: " << one_line(message) << "\n";
   return kExitInvalid;
 }
 
@@ -50,6 +110,9 @@ bool write_atomically(const std::filesystem::path& path, const std::string& text
   std::error_code ec;
   if (path == "-") {
     std::cout << text << std::flush;
+    if (!std::cout)
+      *error =
+          "cannot write the result to standard output (" + std::string(std::strerror(errno)) + ")";
     return static_cast<bool>(std::cout);
   }
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
@@ -81,14 +144,12 @@ bool write_atomically(const std::filesystem::path& path, const std::string& text
 }
 
 int run_command(const std::string& config_path, std::string out_path, bool quiet, bool verbose) {
-  std::ifstream in(config_path);
-  if (!in) return invalid(config_path + ": cannot open the config file");
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text, read_error;
+  if (!read_config(config_path, &text, &read_error)) return invalid(read_error);
   geo::Experiment experiment;
   try {
     const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
-    experiment = geo::load_experiment(geo::parse_config(text.str(), config_path), base_dir);
+    experiment = geo::load_experiment(geo::parse_config(text, config_path), base_dir);
   } catch (const geo::ConfigError& e) {
     // A problem with the document as a whole has no field path: name the file instead.
     return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());
@@ -152,7 +213,7 @@ int batch_command(const std::string& config_path, std::string out_path, int jobs
   const bool root = transport.rank() == 0;
   // Rank 0 alone says what is wrong; every rank stops.
   auto fail = [&](const std::string& message) {
-    if (root) std::cerr << "error: " << message << "\n";
+    if (root) std::cerr << "error: " << one_line(message) << "\n";
     return kExitInvalid;
   };
   if (jobs <= 0 && jobs_given)
@@ -164,14 +225,12 @@ int batch_command(const std::string& config_path, std::string out_path, int jobs
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     jobs = std::max(1, cores / std::max(1, transport.local_size()));
   }
-  std::ifstream in(config_path);
-  if (!in) return fail(config_path + ": cannot open the config file");
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text, read_error;
+  if (!read_config(config_path, &text, &read_error)) return fail(read_error);
   geo::Batch batch;
   try {
     const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
-    batch = geo::load_batch(geo::parse_config(text.str(), config_path), base_dir);
+    batch = geo::load_batch(geo::parse_config(text, config_path), base_dir);
   } catch (const geo::ConfigError& e) {
     return fail(e.path().empty() ? config_path + ": " + e.what() : e.what());
   }
@@ -279,10 +338,8 @@ bool parse_numbers(const std::string& text, const char* option, Eigen::VectorXd*
 /// `geodesic inspect`: G, its condition, the frame pose and the acceleration at one state.
 int inspect_command(const std::string& config_path, const std::string& joints,
                     const std::string& velocity) {
-  std::ifstream in(config_path);
-  if (!in) return invalid(config_path + ": cannot open the config file");
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text, read_error;
+  if (!read_config(config_path, &text, &read_error)) return invalid(read_error);
   Eigen::VectorXd q, v;
   std::string error;
   if (!parse_numbers(joints, "--joints", &q, &error)) return invalid(error);
@@ -291,7 +348,7 @@ int inspect_command(const std::string& config_path, const std::string& joints,
   nlohmann::json out;
   try {
     const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
-    out = geo::inspect(geo::parse_config(text.str(), config_path), base_dir, q,
+    out = geo::inspect(geo::parse_config(text, config_path), base_dir, q,
                        velocity.empty() ? std::nullopt : std::optional<Eigen::VectorXd>(v));
   } catch (const geo::ConfigError& e) {
     return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());

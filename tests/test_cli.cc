@@ -575,6 +575,64 @@ INSTANTIATE_TEST_SUITE_P(Cli, RejectsInvalidInput, ::testing::ValuesIn(kBadInput
                            return info.param.name;
                          });
 
+TEST(CliRun, EndlessOrOversizedConfigIsRefused) {
+  // /dev/zero never ends: the read stops at the size limit.
+  Sandbox box;
+  const CliRun endless = box.run({"run", "/dev/zero", "--out", (box.work() / "r.json").string()});
+  expect_one_error_line(endless);
+  EXPECT_NE(endless.err.find("/dev/zero: larger than the limit of 16 MB"), std::string::npos)
+      << endless.err;
+  // Nested a thousand levels deep: refused at the parse, with the file named.
+  const std::string deep =
+      "{\"name\": \"x\", \"robot\": " + std::string(1000, '[') + std::string(1000, ']') + "}";
+  const fs::path path = box.write_config("deep.json", deep);
+  const CliRun nested = box.run({"run", path.string(), "--out", (box.work() / "r.json").string()});
+  expect_one_error_line(nested);
+  EXPECT_NE(nested.err.find("deep.json: nested deeper than 64 levels"), std::string::npos)
+      << nested.err;
+  EXPECT_FALSE(fs::exists(box.work() / "r.json"));
+}
+
+TEST(CliRun, UnwritableStandardOutputSaysWhatFailed) {
+  Sandbox box;
+  const fs::path config = box.write_config("c.json", paper_3r_config());
+  const std::string command = shell_quote(GEODESIC_BIN) + " run " + shell_quote(config.string()) +
+                              " --out - --quiet > /dev/full 2> " +
+                              shell_quote((box.work() / "err").string());
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = read_text(box.work() / "err");
+  EXPECT_NE(err.find("error: cannot write the result to standard output"), std::string::npos)
+      << err;
+}
+
+TEST(CliRun, EchoedInputIsOneShortPrintableLine) {
+  // A 100 KB label with newlines and bytes that are not UTF-8, in a field that is echoed.
+  json config = paper_3r_config();
+  const std::string huge = std::string(100000, 'x');
+  config["robot"]["model"] = huge;
+  std::string text = config.dump();
+  Sandbox box;
+  const fs::path path = box.write_config("c.json", text);
+  const CliRun r = box.run({"run", path.string(), "--out", (box.work() / "r.json").string()});
+  expect_one_error_line(r);
+  EXPECT_LT(r.err.size(), 1200u);
+  EXPECT_NE(r.err.find("more bytes)"), std::string::npos) << r.err.substr(0, 200);
+  // Raw control and invalid bytes in a name, written as JSON escapes the parser accepts
+  // (a newline) or as raw bytes JSON allows inside strings (0xFF is invalid UTF-8: the parser
+  // refuses it, and its message is escaped).
+  std::string bad = paper_3r_config().dump();
+  bad.replace(bad.find("paper_mobile_3r"), 15, "pa\\nper\xff");
+  const fs::path bad_path = box.write_config("bad.json", bad);
+  const CliRun b = box.run({"run", bad_path.string(), "--out", (box.work() / "r.json").string()});
+  expect_one_error_line(b);
+  for (const char ch : b.err.substr(0, b.err.size() - 1)) {
+    EXPECT_FALSE(static_cast<unsigned char>(ch) < 0x20) << b.err;
+  }
+  EXPECT_EQ(b.err.find('\xff'), std::string::npos) << b.err;
+}
+
 TEST(CliRun, MissingConfigFileIsInvalidInput) {
   Sandbox box;
   const fs::path out = box.work() / "result.json";
