@@ -44,10 +44,6 @@ std::string digest_of(const std::string& text) {
   return buf;
 }
 
-json vector_json(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
-
 /// A uniform double in [0, 1) from the top 53 bits of the generator: the same on every
 /// platform (std::uniform_real_distribution is not specified to the bit).
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
@@ -194,9 +190,9 @@ Experiment load_worker(const Batch& batch) {
 /// A blocking queue of finished blocks of lines, from the workers to the writing thread.
 class BlockQueue {
  public:
-  void push(std::string block, size_t lines, size_t failed, size_t no_geodesic) {
+  void push(std::string block) {
     std::lock_guard<std::mutex> lock(mutex_);
-    blocks_.push_back({std::move(block), lines, failed, no_geodesic});
+    blocks_.push_back(std::move(block));
     ready_.notify_one();
   }
   void worker_done() {
@@ -205,16 +201,12 @@ class BlockQueue {
     ready_.notify_one();
   }
   void set_workers(int n) { workers_ = n; }
-  struct Item {
-    std::string text;
-    size_t lines = 0, failed = 0, no_geodesic = 0;
-  };
   /// Waits up to `wait` for a block; false when there is none (yet, or any more: see done()).
-  bool pop(Item* item, std::chrono::milliseconds wait) {
+  bool pop(std::string* block, std::chrono::milliseconds wait) {
     std::unique_lock<std::mutex> lock(mutex_);
     ready_.wait_for(lock, wait, [this] { return !blocks_.empty() || workers_ == 0; });
     if (blocks_.empty()) return false;
-    *item = std::move(blocks_.front());
+    *block = std::move(blocks_.front());
     blocks_.pop_front();
     return true;
   }
@@ -226,13 +218,28 @@ class BlockQueue {
  private:
   std::mutex mutex_;
   std::condition_variable ready_;
-  std::deque<Item> blocks_;
+  std::deque<std::string> blocks_;
   int workers_ = 0;
 };
 
+/// Adds a block of lines to the progress, counted by their statuses.
+void account(const std::string& block, BatchProgress* progress) {
+  std::istringstream lines(block);
+  for (std::string line; std::getline(lines, line);) {
+    ++progress->done;
+    const std::string status = json::parse(line).value("status", "");
+    if (status == ToString(SolveStatus::kNoGeodesic)) {
+      ++progress->no_geodesic;
+    } else if (status != ToString(SolveStatus::kConverged)) {
+      ++progress->failed;
+    }
+  }
+}
+
 /// The lines of one problem: every run not yet done (done[run] false).
-void solve_problem(Experiment& ex, const Batch& batch, size_t id, const std::vector<char>& done,
-                   BlockQueue::Item* item) {
+std::string solve_problem(Experiment& ex, const Batch& batch, size_t id,
+                          const std::vector<char>& done) {
+  std::string block;
   const BatchProblem& p = batch.problems[id];
   set_endpoints(ex, p.q_start, p.q_goal);
   const bool positions = ex.robot->position_dim() > 0;
@@ -267,14 +274,9 @@ void solve_problem(Experiment& ex, const Batch& batch, size_t id, const std::vec
       line["auto_attempt"] = static_cast<int>(it->second);
     line["statistics"] = o.bvp.statistics;
     if (batch.trajectories && full.contains("trajectory")) line["trajectory"] = full["trajectory"];
-    item->text += line.dump() + "\n";
-    ++item->lines;
-    if (o.bvp.status == SolveStatus::kNoGeodesic) {
-      ++item->no_geodesic;
-    } else if (o.bvp.status != SolveStatus::kConverged) {
-      ++item->failed;
-    }
+    block += line.dump() + "\n";
   }
+  return block;
 }
 
 /// The output file, opened and locked by rank 0.
@@ -512,9 +514,7 @@ bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& 
         for (size_t k = next++; k < mine.size() && !stop; k = next++) {
           const size_t id = mine[k];
           for (size_t r = 0; r < runs; ++r) done_runs[r] = done[id * runs + r];
-          BlockQueue::Item item;
-          solve_problem(ex, batch, id, done_runs, &item);
-          queue.push(std::move(item.text), item.lines, item.failed, item.no_geodesic);
+          queue.push(solve_problem(ex, batch, id, done_runs));
         }
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(load_error_mutex);
@@ -528,53 +528,32 @@ bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& 
   bool ok = true;
   int ranks_running = transport.size() - 1;
   Clock::time_point last_report = started;
-  auto account = [&](const BlockQueue::Item& item) {
-    progress.done += item.lines;
-    progress.failed += item.failed;
-    progress.no_geodesic += item.no_geodesic;
+  // Rank 0 writes every block, its own and the other ranks', and counts it.
+  auto write = [&](const std::string& block) {
+    if (ok && !file.write(block, error)) {
+      ok = false;
+      stop = true;
+    }
+    account(block, &progress);
   };
   while (true) {
-    BlockQueue::Item item;
+    std::string block;
     const bool local_done = queue.done();
-    if (queue.pop(&item, std::chrono::milliseconds(root && ranks_running > 0 ? 2 : 50))) {
+    if (queue.pop(&block, std::chrono::milliseconds(root && ranks_running > 0 ? 2 : 50))) {
       if (root) {
-        if (ok && !file.write(item.text, error)) {
-          ok = false;
-          stop = true;
-        }
-        account(item);
+        write(block);
       } else {
-        transport.send(item.text);
+        transport.send(block);
       }
     }
     if (root) {
-      std::string block;
       bool finished = false;
       while (transport.receive(&block, &finished)) {
         if (finished) {
           --ranks_running;
-          continue;
+        } else {
+          write(block);
         }
-        // A remote block's counts are read off its lines.
-        BlockQueue::Item remote;
-        remote.text = std::move(block);
-        for (size_t pos = 0; pos < remote.text.size();) {
-          const size_t eol = remote.text.find('\n', pos);
-          const std::string_view line(remote.text.data() + pos,
-                                      (eol == std::string::npos ? remote.text.size() : eol) - pos);
-          ++remote.lines;
-          if (line.find("\"status\":\"no_geodesic\"") != std::string_view::npos) {
-            ++remote.no_geodesic;
-          } else if (line.find("\"status\":\"converged\"") == std::string_view::npos) {
-            ++remote.failed;
-          }
-          pos = eol == std::string::npos ? remote.text.size() : eol + 1;
-        }
-        if (ok && !file.write(remote.text, error)) {
-          ok = false;
-          stop = true;
-        }
-        account(remote);
       }
       const Clock::time_point now = Clock::now();
       progress.elapsed_s = std::chrono::duration<double>(now - started).count();

@@ -16,8 +16,8 @@ constexpr int kTagLines = 1;     // a block of finished lines, for rank 0
 constexpr int kTagFinished = 2;  // a rank has sent all its lines
 
 /// Every call goes through MPI's profiling names (PMPI_*): Debian's sequential MUMPS (under
-/// Ipopt) exports stubs of MPI_Comm_rank, MPI_Init and MPI_Finalize that would otherwise take
-/// their place, and every rank would be rank 0.
+/// Ipopt) defines its own MPI_Comm_rank, MPI_Init and MPI_Finalize, single-process ones that would
+/// otherwise be called in their place, and every rank would be rank 0.
 class MpiTransport final : public BatchTransport {
  public:
   MpiTransport(int* argc, char*** argv) {

@@ -109,14 +109,22 @@ std::unique_ptr<Metric> default_metric(const std::string& type, const RobotModel
   return make_metric(params, robot);
 }
 
+/// "" when G is regular at q; else "is singular at q = (...) (reciprocal condition r)", the
+/// predicate of every message about a singular endpoint.
+std::string singular_at(const Metric& metric, const Eigen::VectorXd& q) {
+  const double rcond = metric_rcond(metric, q);
+  if (rcond >= metric.singular_rcond()) return "";
+  std::ostringstream msg;
+  msg << "is singular at q = (" << q.transpose() << ") (reciprocal condition " << rcond << ")";
+  return msg.str();
+}
+
 /// No geodesic starts or ends where G is singular: refuse such an endpoint at `params`.
 void require_regular(const Metric& metric, const Params& params, const Eigen::VectorXd& q) {
-  const double rcond = metric_rcond(metric, q);
-  if (!(rcond >= metric.singular_rcond())) {
-    std::ostringstream msg;
-    msg << "the metric is singular at q = (" << q.transpose() << ") (reciprocal condition " << rcond
-        << "): no geodesic can start or end there";
-    throw ConfigError(params.path(), msg.str());
+  const std::string singular = singular_at(metric, q);
+  if (!singular.empty()) {
+    throw ConfigError(params.path(),
+                      "the metric " + singular + ": no geodesic can start or end there");
   }
 }
 
@@ -138,17 +146,24 @@ double limit_excursion(const RobotModel& robot, const Eigen::MatrixXd& q, Eigen:
   return worst;
 }
 
+/// "" inside the joint limits; else which joint is outside them, and by how much.
+std::string outside_limits(const RobotModel& robot, const Eigen::VectorXd& q) {
+  Eigen::Index j = 0, row = 0;
+  if (limit_excursion(robot, q.transpose(), &j, &row) > 0.0) {
+    const JointInfo& joint = robot.joints()[static_cast<size_t>(j)];
+    std::ostringstream msg;
+    msg << "joint " << j << " (" << joint.name << ") = " << q[j]
+        << " is outside the robot's limits [" << joint.lower << ", " << joint.upper << "]";
+    return msg.str();
+  }
+  return "";
+}
+
 /// No plan starts or ends outside the robot's joint limits: refuse such an endpoint.
 void require_within_limits(const RobotModel& robot, const Params& params,
                            const Eigen::VectorXd& q) {
-  Eigen::Index j = 0, row = 0;
-  if (limit_excursion(robot, q.transpose(), &j, &row) > 0.0) {
-    const auto [lower, upper] = robot.joint_limits();
-    std::ostringstream msg;
-    msg << "joint " << j << " (" << robot.joints()[static_cast<size_t>(j)].name << ") = " << q[j]
-        << " is outside the robot's limits [" << lower[j] << ", " << upper[j] << "]";
-    throw ConfigError(params.path(), msg.str());
-  }
+  const std::string outside = outside_limits(robot, q);
+  if (!outside.empty()) throw ConfigError(params.path(), outside);
 }
 
 json matrix_rows(const Eigen::MatrixXd& m) {
@@ -159,10 +174,6 @@ json matrix_rows(const Eigen::MatrixXd& m) {
     rows.push_back(std::move(row));
   }
   return rows;
-}
-
-json vector_json(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
 }
 
 /// JSON has no NaN: a non-finite value is written as null rather than silently as a number.
@@ -721,6 +732,10 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
 
 }  // namespace
 
+json vector_json(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
 std::vector<double> sample_times(int samples) {
   std::vector<double> t(static_cast<size_t>(samples));
   for (int i = 0; i < samples; ++i)
@@ -889,57 +904,35 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
 
 std::string endpoint_problem(const RobotModel& robot, const Metric& metric,
                              const Eigen::VectorXd& q) {
-  std::ostringstream msg;
-  const double rcond = metric_rcond(metric, q);
-  if (!(rcond >= metric.singular_rcond())) {
-    msg << "the " << metric.name() << " metric is singular at q = (" << q.transpose()
-        << ") (reciprocal condition " << rcond << ")";
-    return msg.str();
-  }
-  for (Eigen::Index j = 0; j < q.size(); ++j) {
-    const JointInfo& joint = robot.joints()[static_cast<size_t>(j)];
-    if (!(q[j] >= joint.lower && q[j] <= joint.upper)) {
-      msg << "joint " << j << " (" << joint.name << ") = " << q[j] << " is outside its limits ["
-          << joint.lower << ", " << joint.upper << "]";
-      return msg.str();
-    }
-  }
-  return "";
+  const std::string singular = singular_at(metric, q);
+  if (!singular.empty()) return "the " + std::string(metric.name()) + " metric " + singular;
+  return outside_limits(robot, q);
 }
 
-std::vector<std::string> set_endpoints(Experiment& ex, const Eigen::VectorXd& q_start,
-                                       const Eigen::VectorXd& q_goal) {
+void set_endpoints(Experiment& ex, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal) {
   ex.q_start = q_start;
   ex.q_goal = q_goal;
-  std::vector<std::string> unusable(ex.runs.size());
-  for (size_t i = 0; i < ex.runs.size(); ++i) {
-    RunSpec& spec = ex.runs[i];
-    std::string& why = unusable[i];
+  for (RunSpec& spec : ex.runs) {
+    spec.unusable.clear();
     if (spec.metric) {
       for (const Eigen::VectorXd* q : {&q_start, &q_goal}) {
-        const double rcond = metric_rcond(*spec.metric, *q);
-        if (why.empty() && !(rcond >= spec.metric->singular_rcond())) {
-          std::ostringstream msg;
-          msg << "the run's " << spec.metric->name() << " metric is singular at q = ("
-              << q->transpose() << ")";
-          why = msg.str();
-        }
+        const std::string singular = singular_at(*spec.metric, *q);
+        if (spec.unusable.empty() && !singular.empty())
+          spec.unusable = "the run's " + std::string(spec.metric->name()) + " metric " + singular;
       }
     }
-    if (why.empty() && spec.guess_kind == "task_line") {
+    if (spec.unusable.empty() && spec.guess_kind == "task_line") {
       try {
         spec.guess = task_line_guess(*ex.robot, spec.metric ? *spec.metric : *ex.metric, q_start,
                                      q_goal, "bvp.initial_guess");
       } catch (const ConfigError& e) {
-        why = e.what();
+        spec.unusable = e.what();
       }
     } else if (spec.guess_kind == "vector") {
       spec.guess = velocity_guess(spec.guess_velocity, q_start, q_goal);
     }
-    spec.unusable = why;
   }
   find_reference(ex);
-  return unusable;
 }
 
 const Metric& run_metric(const Experiment& ex, size_t index) {

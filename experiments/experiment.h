@@ -80,11 +80,11 @@ struct Experiment {
 
 /// Moves an experiment to other endpoints (a batch's problems): the parts that depend on them
 /// are rebuilt — every run's first guess and the closed-form reference. The endpoints must be
-/// regular points of the experiment's metric within the joint limits (the caller checks).
-/// Returns, per run, "" or why the run cannot be tried there (its own metric is singular at an
-/// endpoint, its task-line guess fails): run_one() then reports invalid_input without solving.
-std::vector<std::string> set_endpoints(Experiment& experiment, const Eigen::VectorXd& q_start,
-                                       const Eigen::VectorXd& q_goal);
+/// regular points of the experiment's metric within the joint limits (the caller checks). A run
+/// that cannot be tried there (its own metric is singular at an endpoint, its task-line guess
+/// fails) has RunSpec::unusable set: run_one() then reports invalid_input without solving.
+void set_endpoints(Experiment& experiment, const Eigen::VectorXd& q_start,
+                   const Eigen::VectorXd& q_goal);
 
 /// Why `q` cannot be an endpoint of `metric`'s geodesics on `robot` ("" when it can): the metric
 /// is singular there, or a joint is outside its limits.
@@ -93,6 +93,9 @@ std::string endpoint_problem(const RobotModel& robot, const Metric& metric,
 
 /// The metric run `index` plans with: its own, or the experiment's.
 const Metric& run_metric(const Experiment& experiment, size_t index);
+
+/// A joint vector as a JSON array of numbers.
+nlohmann::json vector_json(const Eigen::VectorXd& v);
 
 /// The `samples` evenly spaced times of [0, 1], both ends included.
 std::vector<double> sample_times(int samples);

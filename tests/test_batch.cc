@@ -79,8 +79,8 @@ TEST(BatchProblems, CrossingTheWaistAxisHasNoSmoothGeodesic) {
   // Beside the axis, the same kind of motion has its closed form, and shooting finds it.
   Eigen::VectorXd q0 = ex.q_start, q1 = ex.q_start;
   q1[0] += 1.0;
-  const std::vector<std::string> unusable = set_endpoints(ex, q0, q1);
-  EXPECT_EQ(unusable, std::vector<std::string>{""});
+  set_endpoints(ex, q0, q1);
+  EXPECT_EQ(ex.runs[0].unusable, "");
   ASSERT_FALSE(ex.reference.empty()) << ex.reference_note;
   EXPECT_TRUE(ex.no_geodesic.empty());
   const RunOutcome found = run_one(ex, 0);
