@@ -94,7 +94,9 @@ BENCHMARK(BM_AccelerationTangent);
 // samples, so shooting and collocation alike are timed without their sampling pass; the
 // `-sampled` cases time the solve with the experiment's 201 samples (q, q̇, q̈ and the exact
 // jerk), and the `-task_line` cases start from the task line's q̇(0) = J(q_start)⁻¹ Δp
-// (docs/theory.md §11), computed inside the timed loop.
+// (docs/theory.md §11), computed inside the timed loop. The solves are timed without their
+// discretisation-error estimate (`error_estimate: false`; docs/theory.md §14), except in the
+// `-checked` cases, which time it too: that is what a default run costs.
 
 /// A robot and its endpoints: the `robot`, `start` and `goal` members of a config.
 struct Scene {
@@ -150,13 +152,13 @@ std::string shooting(double tol, int segments, const std::string& jacobian) {
   std::ostringstream text;
   text << R"("bvp": {"type": "shooting", "tol": )" << tol
        << R"(, "max_iterations": 50, "segments": )" << segments << R"(, "jacobian": ")" << jacobian
-       << R"("})";
+       << R"(", "error_estimate": false})";
   return text.str();
 }
 
 std::string collocation(const std::string& scheme, const std::string& hessian) {
   return R"("bvp": {"type": "collocation", "nodes": 50, "tol": 1e-10, "scheme": ")" + scheme +
-         R"(", "hessian": ")" + hessian + R"("})";
+         R"(", "hessian": ")" + hessian + R"(", "error_estimate": false})";
 }
 
 std::string run(const std::string& bvp, const std::string& integrator = "") {
@@ -300,6 +302,8 @@ std::vector<std::unique_ptr<Case>> make_cases() {
       nlohmann::json cfg = config(scene, metric, run_json);
       // The accuracy pass starts where the timed solve does.
       if (c->task_line) cfg["runs"][0]["bvp"]["initial_guess"] = "task_line";
+      if (variant.find("checked") != std::string::npos)
+        cfg["runs"][0]["bvp"]["error_estimate"] = true;
       c->ex = geo::load_experiment(cfg);
       nlohmann::json& bvp = cfg["runs"][0]["bvp"];
       bvp["tol"] = bvp["type"] == "collocation" ? 1e-12 : 1e-13;
@@ -350,6 +354,11 @@ std::vector<std::unique_ptr<Case>> make_cases() {
     }
     add(kPaper, metric, "rk4-100", "shooting-4", run(shooting(1e-10, 4, "variational"), rk4(100)),
         4);
+    // What the error estimate costs (docs/theory.md eq T19, T20).
+    for (const char* variant : {"sampled-checked", "task_line-sampled-checked"})
+      add(kPaper, metric, "rk4-100", "shooting", run(single, rk4(100)), 1, variant);
+    add(kPaper, metric, "hs-50", "collocation", run(collocation("hermite_simpson", "exact")), 1,
+        "checked");
     add(kPaper, metric, "hs-50", "collocation", run(collocation("hermite_simpson", "exact")));
     add(kPaper, metric, "hs-50-lm", "collocation",
         run(collocation("hermite_simpson", "limited-memory")));

@@ -269,6 +269,13 @@ Params Params::object(const std::string& key) {
   return Params(value, field(key), child);
 }
 
+Params Params::object(const std::string& key, const nlohmann::json& fallback) {
+  if (has(key)) return object(key);
+  nlohmann::json* child = nullptr;
+  if (filled_ != nullptr) child = &((*filled_)[key] = nlohmann::json::object());
+  return Params(fallback, field(key), child);
+}
+
 std::vector<Params> Params::objects(const std::string& key, size_t max_count) {
   const nlohmann::json& value = require(key);
   if (!value.is_array() || value.empty()) {

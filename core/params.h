@@ -56,6 +56,9 @@ class Params {
   Eigen::VectorXd vector(const std::string& key, int expected_size);
   /// The nested object at `key` (required).
   Params object(const std::string& key);
+  /// The nested object at `key`, or `fallback` (which must outlive the reader) when it is
+  /// absent; either way its keys are recorded at `key`, as given.
+  Params object(const std::string& key, const nlohmann::json& fallback);
   /// The array of objects at `key` (required, 1 to `max_count` elements), each with a reader
   /// recording into the filled config; the readers must not outlive this one's node.
   std::vector<Params> objects(const std::string& key, size_t max_count);

@@ -7,7 +7,7 @@ namespace geo {
 
 namespace {
 
-constexpr std::array<std::pair<SolveStatus, std::string_view>, 12> kNames{{
+constexpr std::array<std::pair<SolveStatus, std::string_view>, 14> kNames{{
     {SolveStatus::kNotRun, "not_run"},
     {SolveStatus::kConverged, "converged"},
     {SolveStatus::kMaxIterations, "max_iterations"},
@@ -20,6 +20,8 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 12> kNames{{
     {SolveStatus::kLimitsViolated, "joint_limits_violated"},
     {SolveStatus::kMissesGoal, "misses_goal"},
     {SolveStatus::kNoGeodesic, "no_geodesic"},
+    {SolveStatus::kTimeLimit, "time_limit"},
+    {SolveStatus::kInfeasible, "infeasible"},
 }};
 
 }  // namespace

@@ -22,6 +22,9 @@ enum class SolveStatus {
                        ///< at q_goal (the paper's platform plan, driven by a real drive)
   kNoGeodesic,         ///< "no_geodesic": no smooth geodesic joins the endpoints, proved by
                        ///< the closed form's absence (docs/theory.md §13)
+  kTimeLimit,          ///< "time_limit": the run's wall-time limit (max_time_s) ran out first
+  kInfeasible,         ///< "infeasible": the optimiser found no point meeting the constraints
+                       ///< (collocation: joint limits that cut the collocated geodesic)
 };
 
 std::string_view ToString(SolveStatus status);

@@ -173,7 +173,8 @@ Header read_header(const json& doc, const std::string& source, size_t line) {
       fail(source, line, "field \"batch.runs\" names \"" + markdown_escape(text) + "\" twice");
     h.labels.push_back(text);
   }
-  if (static_cast<uint64_t>(h.problems) * std::max<uint64_t>(h.labels.size(), 1) > kMaxPairs)
+  // Divided, not multiplied: problems × runs may overflow (2^62 problems × 4 runs wraps to 0).
+  if (static_cast<uint64_t>(h.problems) > kMaxPairs / std::max<uint64_t>(h.labels.size(), 1))
     fail(source, line, "batch.problems × runs exceeds " + std::to_string(kMaxPairs) + " pairs");
   const json& applies = f.required("closed_form_applies");
   if (!applies.is_boolean()) f.wrong_type("closed_form_applies", applies, "a boolean");
@@ -325,6 +326,8 @@ json batch_summary(std::istream& in, const std::string& source) {
         break;
       }
       fail(source, line, std::string("not JSON: ") + e.what());
+    } catch (const json::out_of_range& e) {  // 1e999: JSON's grammar, but no double holds it
+      fail(source, line, std::string("a number overflows a double: ") + e.what());
     }
     if (!have_header) {
       header = read_header(doc, source, line);

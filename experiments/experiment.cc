@@ -229,6 +229,10 @@ std::vector<SweptRun> expand_sweep(const json& entry, const std::string& path) {
     }
     if (!values.is_array() || values.empty())
       throw ConfigError(where + "." + key, "expected a non-empty array of values");
+    if (values.size() > kMaxSweepValues) {
+      throw ConfigError(where + "." + key, "expected at most " + std::to_string(kMaxSweepValues) +
+                                               " values, got " + std::to_string(values.size()));
+    }
     if (paths.empty()) count = values.size();
     if (values.size() != count) {
       throw ConfigError(where + "." + key, "expected as many values as " + paths.front() + " (" +
@@ -371,13 +375,16 @@ std::unique_ptr<BvpSolver> make_paper_split(const Experiment& ex, Params& baseli
 }
 
 /// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
-/// `check_endpoints` false (a batch): what depends on the endpoints is left to set_endpoints().
+/// `check_endpoints` false (a batch): what depends on the endpoints is left to set_endpoints(),
+/// and the batch's own `trajectories` says what is stored. `swept`: the run is one value of a
+/// sweep, whose trajectory is not stored by default.
 RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled,
-                  bool check_endpoints) {
+                  bool check_endpoints, bool swept) {
   Params run(node, path, &filled);
   RunSpec spec;
   spec.label = run.string("label");
-  spec.repeat = run.integer("repeat", 1, 1, 100000);
+  spec.repeat = run.integer("repeat", 1, 1, kMaxRepeat);
+  if (check_endpoints) spec.trajectory = run.boolean("trajectory", !swept);
   if (run.has("metric")) {
     Params metric = run.object("metric");
     spec.metric = make_metric(metric, *ex.robot);
@@ -732,6 +739,11 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
 
 }  // namespace
 
+int stored_values_per_sample(const RobotModel& robot, bool timing) {
+  const int n = robot.dof();
+  return 4 * n + 3 + (robot.drive_base() != nullptr ? 2 : 0) + (timing ? 3 * n + 1 : 0);
+}
+
 json vector_json(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
@@ -837,7 +849,7 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
       ex.measure_metrics.push_back(make_metric(m, *ex.robot));
     }
   }
-  ex.samples = top.integer("samples", ex.samples, 2, 1000001);
+  ex.samples = top.integer("samples", ex.samples, 2, kMaxSamples);
   if (top.has("timing")) {
     Params timing = top.object("timing");
     ex.timing = read_timing(timing, *ex.robot);
@@ -865,12 +877,18 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
   for (size_t i = 0; i < runs.size(); ++i) {
     const std::string path = "runs[" + std::to_string(i) + "]";
     const std::vector<SweptRun> expanded = expand_sweep(runs[i], path);
+    if (ex.runs.size() + expanded.size() > kMaxRuns) {
+      throw ConfigError(path + (expanded.size() > 1 ? ".sweep" : ""),
+                        "expected at most " + std::to_string(kMaxRuns) +
+                            " runs once the sweeps are expanded; with this entry, " +
+                            std::to_string(ex.runs.size() + expanded.size()));
+    }
     for (size_t k = 0; k < expanded.size(); ++k) {
       const SweptRun& swept = expanded[k];
       json& filled = filled_runs.emplace_back(json::object());
       RunSpec spec;
       try {
-        spec = build_run(ex, swept.node, path, filled, check_endpoints);
+        spec = build_run(ex, swept.node, path, filled, check_endpoints, !swept.paths.empty());
       } catch (const ConfigError& e) {
         // A swept value at fault is named where it was written: runs[i].sweep.<path>[k].
         for (const std::string& key : swept.paths) {
@@ -887,6 +905,21 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
       spec.sweep = swept.values;
       ex.runs.push_back(std::move(spec));
     }
+  }
+  // The trajectories the result will hold (a batch writes each line as it is solved and keeps
+  // none): samples × the runs that store theirs × the values of one sample.
+  const auto storing = std::count_if(ex.runs.begin(), ex.runs.end(),
+                                     [](const RunSpec& spec) { return spec.trajectory; });
+  const long long stored = static_cast<long long>(storing) * ex.samples *
+                           stored_values_per_sample(*ex.robot, ex.timing.enabled);
+  if (check_endpoints && stored > kMaxStoredValues) {
+    throw ConfigError("samples",
+                      "expected at most " + std::to_string(kMaxStoredValues) +
+                          " stored trajectory values (samples × runs storing a "
+                          "trajectory × values per sample), got " +
+                          std::to_string(ex.samples) + " × " + std::to_string(storing) + " × " +
+                          std::to_string(stored_values_per_sample(*ex.robot, ex.timing.enabled)) +
+                          ": fewer samples, or \"trajectory\": false on some runs");
   }
   find_reference(ex);
   top.finish();
@@ -947,6 +980,7 @@ RunOutcome run_one(Experiment& ex, size_t index, const Progress& progress) {
   out.label = spec.label;
   out.metric = std::string(metric.name());
   out.baseline = spec.baseline;
+  out.trajectory = spec.trajectory;
   out.sweep_of = spec.sweep_of;
   out.sweep = spec.sweep;
   BvpProblem problem;
@@ -1064,7 +1098,9 @@ json run_json(const RunOutcome& o, bool with_trajectory) {
   run["rhs_evaluations"] = o.bvp.rhs_evaluations;
   run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
   if (o.bvp.initial_costate.size() > 0) run["initial_costate"] = vector_json(o.bvp.initial_costate);
-  run["statistics"] = o.bvp.statistics;
+  // A strategy's counters and residuals; a residual that overflowed is written as null.
+  json& statistics = run["statistics"] = json::object();
+  for (const auto& [key, value] : o.bvp.statistics) statistics[key] = finite_or_null(value);
   if (!o.legs.empty()) {
     json& legs = run["legs"] = json::array();
     for (const LegOutcome& leg : o.legs) {
@@ -1095,6 +1131,12 @@ json run_json(const RunOutcome& o, bool with_trajectory) {
     }
     for (const auto& [key, value] : o.report) run["measures"][key] = finite_or_null(value);
     for (const auto& [key, value] : o.under_metrics) run["measures"][key] = finite_or_null(value);
+    if (o.timed) {
+      run["timing"] = {{"duration_s", o.timed->duration},
+                       {"limiting", o.timed->limiting},
+                       {"max_velocity_ratio", o.timed->max_velocity_ratio},
+                       {"max_acceleration_ratio", o.timed->max_acceleration_ratio}};
+    }
     const Trajectory& t = o.bvp.trajectory;
     if (!with_trajectory) return run;
     run["trajectory"] = {{"t", t.t},
@@ -1105,10 +1147,6 @@ json run_json(const RunOutcome& o, bool with_trajectory) {
                          {"task", matrix_rows(o.task)}};
     if (o.wheels.size() > 0) run["trajectory"]["wheels"] = matrix_rows(o.wheels);
     if (o.timed) {
-      run["timing"] = {{"duration_s", o.timed->duration},
-                       {"limiting", o.timed->limiting},
-                       {"max_velocity_ratio", o.timed->max_velocity_ratio},
-                       {"max_acceleration_ratio", o.timed->max_acceleration_ratio}};
       run["trajectory"]["timed"] = {{"time_s", vector_json(o.timed->time)},
                                     {"qd", matrix_rows(o.timed->qd)},
                                     {"qdd", matrix_rows(o.timed->qdd)},
@@ -1135,7 +1173,7 @@ json result_document(const Experiment& ex, const std::vector<RunOutcome>& outcom
   doc["q_goal"] = vector_json(ex.q_goal);
   doc["reference"] = ex.reference_note;
   json& runs = doc["runs"] = json::array();
-  for (const RunOutcome& o : outcomes) runs.push_back(run_json(o, true));
+  for (const RunOutcome& o : outcomes) runs.push_back(run_json(o, o.trajectory));
   return doc;
 }
 
@@ -1144,8 +1182,19 @@ json run_experiment(Experiment& ex, const Progress& progress, bool* all_converge
   bool converged = true;
   for (size_t i = 0; i < ex.runs.size(); ++i) {
     outcomes.push_back(run_one(ex, i, progress));
-    converged = converged && outcomes.back().bvp.status == SolveStatus::kConverged;
-    if (progress.run_done) progress.run_done(i, outcomes.back());
+    RunOutcome& o = outcomes.back();
+    converged = converged && o.bvp.status == SolveStatus::kConverged;
+    if (progress.run_done) progress.run_done(i, o);
+    if (!o.trajectory) {
+      // Not stored: free the samples now, so that a sweep's memory does not grow with them.
+      o.bvp.trajectory = Trajectory{};
+      o.task.resize(0, 0);
+      o.wheels.resize(0, 0);
+      if (o.timed) {
+        o.timed->time.resize(0);
+        for (Eigen::MatrixXd* m : {&o.timed->qd, &o.timed->qdd, &o.timed->qddd}) m->resize(0, 0);
+      }
+    }
   }
   if (all_converged != nullptr) *all_converged = converged;
   return result_document(ex, outcomes);

@@ -36,10 +36,29 @@ struct RunSpec {
   /// Plan under the no-slip constraint of the robot's drive base (`"constraint": "no_slip"`, the
   /// default on a robot with one), or without (`"none"`: a base that may slide).
   bool no_slip = false;
-  int repeat = 1;        ///< times the solve is timed (runtime_s is their median)
+  int repeat = 1;  ///< times the solve is timed (runtime_s is their median)
+  /// `trajectory`: the result stores the run's trajectory (true by default, false by default on
+  /// the runs a sweep expands into); its measures are recorded either way.
+  bool trajectory = true;
   std::string sweep_of;  ///< the swept entry's label; empty when not swept
   nlohmann::json sweep;  ///< this run's swept values, by short name
 };
+
+/// What a config may ask for, at most (README "Bounds"): each bound keeps the memory of an accepted
+/// `geodesic run` well below 1 GB.
+inline constexpr int kMaxSamples = 100001;       ///< `samples`
+inline constexpr int kMaxRepeat = 1000;          ///< `runs[i].repeat`
+inline constexpr size_t kMaxSweepValues = 1000;  ///< values of one `runs[i].sweep` list
+inline constexpr size_t kMaxRuns = 10000;        ///< runs once the sweeps are expanded
+/// Values of the stored trajectories, over all runs: samples × runs storing a trajectory ×
+/// stored_values_per_sample(). A stored value costs about 90 bytes at the peak of a run (the
+/// matrices, the result document and its text): 3·10⁶ values take ~0.3 GB (measured: the paper
+/// arm, 100001 samples, one run, 169 MB peak and a 49 MB file).
+inline constexpr long long kMaxStoredValues = 3000000;
+
+/// The numbers a stored trajectory holds per sample: q, q̇, q̈, q⃛ (n each), the task point (at
+/// most 3), the wheel angles on a drive base (2), the timed q̇, q̈, q⃛ and time with `timing`.
+int stored_values_per_sample(const RobotModel& robot, bool timing);
 
 /// A validated experiment: every part built, every endpoint resolved to joint coordinates.
 struct Experiment {
@@ -153,6 +172,9 @@ struct RunOutcome {
   /// reference is): its reference errors are then distances from that geodesic, written as
   /// `reference_distance` and `reference_qd_distance`.
   bool reference_is_own = true;
+  /// Whether the result stores the trajectory (RunSpec::trajectory); run_experiment() drops the
+  /// samples of a run that does not once its measures are computed.
+  bool trajectory = true;
   std::vector<double> runtime_samples_s;  ///< solve time of each repeat; bvp.solve_time_s is
                                           ///< their median
   bool repeats_identical = true;          ///< every repeat gave bit-identical results
@@ -172,10 +194,12 @@ struct Progress {
 RunOutcome run_one(Experiment& experiment, size_t index, const Progress& progress = {});
 
 /// A run's entry of the result document: label, status, message, runtime, iterations, statistics,
-/// measures and, with `with_trajectory`, the trajectory (and the legs and timing).
+/// measures, the legs, the timing's summary and, with `with_trajectory`, the trajectory (with the
+/// timed samples).
 nlohmann::json run_json(const RunOutcome& outcome, bool with_trajectory);
 
-/// The result document (config, code version, machine, time, runs).
+/// The result document (config, code version, machine, time, runs); each run's trajectory when
+/// its RunOutcome::trajectory is set.
 nlohmann::json result_document(const Experiment& experiment,
                                const std::vector<RunOutcome>& outcomes);
 

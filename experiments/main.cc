@@ -2,7 +2,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -25,7 +27,9 @@
 #include "experiments/batch_mpi.h"
 #include "experiments/batch_report.h"
 #include "experiments/experiment.h"
+#include "experiments/export.h"
 #include "experiments/inspect.h"
+#include "experiments/reference.h"
 #include "experiments/report.h"
 #include "metrics/metric.h"
 #include "robots/robot_model.h"
@@ -102,9 +106,65 @@ int invalid(const std::string& message) {
   return kExitInvalid;
 }
 
-/// Writes `text` to `path` through a temporary file and a rename, so a reader never sees a
-/// half-written result. "-" is standard output; an existing path that is not a regular file
-/// (a device, a pipe) is written directly rather than replaced.
+/// The temporary file write_atomically() is writing, for the signal handler: a fixed buffer (a
+/// handler may not allocate), valid while g_temp_set is 1.
+char g_temp_path[PATH_MAX];
+volatile std::sig_atomic_t g_temp_set = 0;
+
+/// SIGTERM, SIGINT, SIGHUP: removes the temporary result file being written, if any, and ends the
+/// process with exit code 128 + the signal's number, so that an interrupted write leaves nothing
+/// behind. Only async-signal-safe calls (unlink, _exit).
+void remove_temp_and_exit(int sig) {
+  if (g_temp_set) ::unlink(g_temp_path);
+  ::_exit(128 + sig);
+}
+
+void install_interrupt_handlers() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  struct sigaction action = {};
+  action.sa_handler = remove_temp_and_exit;
+  sigemptyset(&action.sa_mask);
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP}) ::sigaction(sig, &action, nullptr);
+}
+
+/// Removes the temporary files `<path>.tmp.<pid>` that a process killed without a chance to
+/// clean up (SIGKILL, a crash, a power cut) left behind: those whose pid is no live process on
+/// this machine. The temporary file of a live writer of the same path is left alone.
+void remove_stale_temps(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  const std::string prefix = path.filename().string() + ".tmp.";
+  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(prefix) || name.size() == prefix.size() ||
+        name.size() > prefix.size() + 9)
+      continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == -1 && errno == ESRCH) {
+      std::error_code ignored;
+      std::filesystem::remove(it->path(), ignored);
+    }
+  }
+}
+
+/// "cannot write PATH: <why>", from errno as the failed stream left it.
+std::string cannot_write(const std::filesystem::path& path, int error_number) {
+  return "cannot write " + path.string() +
+         (error_number != 0 ? ": " + std::string(std::strerror(error_number)) : std::string());
+}
+
+/// Writes `text` to `path` through a temporary file `<path>.tmp.<pid>` and a rename, so a reader
+/// never sees a half-written result: two writers of one path leave the complete text of the one
+/// that renames last. SIGTERM, SIGINT or SIGHUP during the write removes the temporary file, and
+/// stale ones of dead processes are removed first (remove_stale_temps). A missing folder is
+/// created. "-" is standard output; an existing path that is not a regular file (a device, a
+/// pipe) is written directly rather than replaced.
 bool write_atomically(const std::filesystem::path& path, const std::string& text,
                       std::string* error) {
   std::error_code ec;
@@ -117,29 +177,39 @@ bool write_atomically(const std::filesystem::path& path, const std::string& text
   }
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
     std::ofstream out(path, std::ios::binary);
+    errno = 0;
     out << text;
     out.flush();
-    if (!out) *error = "cannot write " + path.string();
+    if (!out) *error = cannot_write(path, errno);
     return static_cast<bool>(out);
   }
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  remove_stale_temps(path);
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  install_interrupt_handlers();
+  const std::string& tmp_name = tmp.native();
+  if (tmp_name.size() < sizeof g_temp_path) {
+    std::memcpy(g_temp_path, tmp_name.c_str(), tmp_name.size() + 1);
+    g_temp_set = 1;
+  }
+  const auto give_up = [&](const std::string& why) {
+    *error = why;
+    std::filesystem::remove(tmp, ec);
+    g_temp_set = 0;
+    return false;
+  };
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    errno = 0;
     out << text;
     out.flush();
-    if (!out) {
-      *error = "cannot write " + tmp.string();
-      std::filesystem::remove(tmp, ec);
-      return false;
-    }
+    if (!out) return give_up(cannot_write(tmp, errno));
+    out.close();
+    if (!out) return give_up(cannot_write(tmp, errno));
   }
   std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    *error = "cannot move the result to " + path.string() + ": " + ec.message();
-    std::filesystem::remove(tmp, ec);
-    return false;
-  }
+  if (ec) return give_up("cannot move the result to " + path.string() + ": " + ec.message());
+  g_temp_set = 0;
   return true;
 }
 
@@ -357,14 +427,35 @@ int inspect_command(const std::string& config_path, const std::string& joints,
   return std::cout ? kExitOk : kExitFailure;
 }
 
-template <class RegistryT>
-void list_registry(const RegistryT& registry, const char* heading) {
-  std::cout << heading << ":\n";
-  for (const auto& entry : registry.entries()) {
-    std::cout << "  " << entry.name;
-    for (size_t pad = entry.name.size(); pad < 20; ++pad) std::cout << ' ';
-    std::cout << entry.description << "\n";
+/// `geodesic export`: one run's trajectory of a result file as CSV (experiments/export.h), written
+/// atomically to `csv_path` ("-": stdout); nothing is written when anything is wrong.
+int export_command(const std::string& result_path, const std::string& label,
+                   const std::string& csv_path) {
+  std::ifstream in(result_path, std::ios::binary);
+  if (!in) return invalid(result_path + ": cannot open the result file");
+  std::stringstream content;
+  content << in.rdbuf();
+  std::string csv;
+  try {
+    csv = geo::trajectory_csv(nlohmann::json::parse(content.str()), label);
+  } catch (const nlohmann::json::exception& e) {
+    return invalid(result_path + ": not JSON: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    return invalid(result_path + ": " + e.what());
   }
+  std::string error;
+  if (!write_atomically(csv_path, csv, &error)) {
+    std::cerr << "error: " << error << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+/// `geodesic list`: every part with its keys, the experiment's keys, the result's fields and the
+/// statuses (experiments/reference.h), as text or as docs/reference.md.
+int list_command(bool markdown) {
+  std::cout << (markdown ? geo::reference_markdown() : geo::reference_text()) << std::flush;
+  return std::cout ? kExitOk : kExitFailure;
 }
 
 }  // namespace
@@ -410,8 +501,18 @@ int main(int argc, char** argv) {
                   "continue the --out file of an interrupted batch of the same config");
   batch->add_flag("--quiet,-q", batch_quiet, "no progress line on stderr");
 
-  CLI::App* list =
-      app.add_subcommand("list", "list robot models, metrics, integrators, BVP strategies");
+  std::string export_result, export_run, export_csv;
+  CLI::App* export_cmd =
+      app.add_subcommand("export", "write one run's trajectory of a result file as CSV");
+  export_cmd->add_option("result", export_result, "result file (JSON) of geodesic run")->required();
+  export_cmd->add_option("--run", export_run, "the run's label")->required();
+  export_cmd->add_option("--csv", export_csv, "CSV file (- for stdout)")->required();
+
+  bool list_markdown = false;
+  CLI::App* list = app.add_subcommand(
+      "list", "list robot models, metrics, integrators, BVP strategies, config and result fields");
+  list->add_flag("--markdown", list_markdown,
+                 "print the reference as Markdown (docs/reference.md)");
 
   // Under mpirun a batch runs on every rank (experiments/batch_mpi.h); MPI is started before
   // the arguments are read, so that every rank reads them.
@@ -435,12 +536,7 @@ int main(int argc, char** argv) {
   if (run->parsed()) return run_command(config_path, out_path, quiet, verbose);
   if (report->parsed()) return report_command(result_paths, report_out);
   if (inspect->parsed()) return inspect_command(inspect_config, inspect_joints, inspect_velocity);
-  if (list->parsed()) {
-    list_registry(geo::robot_registry(), "robot models");
-    list_registry(geo::metric_registry(), "metrics");
-    list_registry(geo::integrator_registry(), "integrators");
-    list_registry(geo::bvp_registry(), "BVP strategies");
-    return kExitOk;
-  }
+  if (export_cmd->parsed()) return export_command(export_result, export_run, export_csv);
+  if (list->parsed()) return list_command(list_markdown);
   return kExitFailure;
 }

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "experiments/batch_report.h"
+
 namespace geo {
 
 namespace {
@@ -19,15 +21,13 @@ std::string number(const json& value, const char* format) {
   return text;
 }
 
-/// A table cell: '|' would end it early.
-std::string cell(const std::string& text) {
-  std::string out;
-  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
+/// A table cell or heading text: markdown_escape, so that no label, name or message ends a cell,
+/// starts a row or a heading, or opens a tag.
+std::string cell(const std::string& text) { return markdown_escape(text); }
 
+/// The string at `key`, escaped, or `fallback`.
 std::string text_or(const json& doc, const char* key, const char* fallback) {
-  return doc.contains(key) && doc[key].is_string() ? doc[key].get<std::string>() : fallback;
+  return doc.contains(key) && doc[key].is_string() ? cell(doc[key].get<std::string>()) : fallback;
 }
 
 /// Throws unless `doc` has what a result document has: a name and runs with labels and
@@ -87,14 +87,14 @@ std::string report_markdown(const json& doc) {
   std::sort(extras.begin(), extras.end());
   columns.insert(columns.end(), extras.begin(), extras.end());
 
-  std::string out = "## " + doc["name"].get<std::string>() + " — code " +
+  std::string out = "## " + cell(doc["name"].get<std::string>()) + " — code " +
                     text_or(doc, "code_version", "unknown") + ", " +
                     text_or(doc, "machine", "unknown machine") + ", created " +
                     text_or(doc, "created", "unknown") + "\n\n";
   if (doc.contains("reference") && doc["reference"].is_string())
-    out += "reference: " + doc["reference"].get<std::string>() + "\n\n";
+    out += "reference: " + cell(doc["reference"].get<std::string>()) + "\n\n";
   out += "| label | status | metric | iterations | runtime (ms) |";
-  for (const std::string& c : columns) out += " " + c + " |";
+  for (const std::string& c : columns) out += " " + cell(c) + " |";
   out += "\n|---|---|---|--:|--:|";
   for (size_t i = 0; i < columns.size(); ++i) out += "--:|";
   out += "\n";

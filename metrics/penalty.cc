@@ -51,17 +51,12 @@ std::unique_ptr<Metric> PenaltyMetric::from_params(Params& params, const RobotMo
     throw ConfigError(params.field("penalty"), msg.str());
   }
   std::unique_ptr<Metric> base;
-  if (params.has("metric")) {
-    Params mp = params.object("metric");
-    const std::string type = mp.string("type");
-    if (type == "penalty") throw ConfigError(mp.field("type"), "a penalty of a penalty metric");
-    base = metric_registry().find(type, mp.field("type")).make(mp, robot);
-    mp.finish();
-  } else {
-    const nlohmann::json ke = {{"type", "kinetic_energy"}};
-    Params mp = params.reread(ke);
-    base = metric_registry().find("kinetic_energy", params.field("metric")).make(mp, robot);
-  }
+  static const nlohmann::json kKineticEnergy = {{"type", "kinetic_energy"}};
+  Params mp = params.object("metric", kKineticEnergy);
+  const std::string type = mp.string("type");
+  if (type == "penalty") throw ConfigError(mp.field("type"), "a penalty of a penalty metric");
+  base = metric_registry().find(type, mp.field("type")).make(mp, robot);
+  mp.finish();
   if (!base->has_forced_acceleration()) {
     throw ConfigError(params.field("metric"),
                       "metric " + std::string(base->name()) +

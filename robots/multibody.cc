@@ -1,6 +1,7 @@
 #include "robots/multibody.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -112,8 +114,30 @@ multibody::DhLink dh_link(Params& link) {
   return row;
 }
 
+/// The folder of the built-in robot descriptions (robots/*.json): the environment variable
+/// GEODESIC_ROBOTS_DIR when it is set; else the installed copy, share/geodesic/robots under the
+/// prefix the build was configured with or, for a tree installed elsewhere (`cmake --install
+/// --prefix P`), beside the running program (P/bin/geodesic reads P/share/geodesic/robots);
+/// else the source tree's robots/. The paths are compile definitions of this file alone
+/// (CMakeLists.txt).
+std::filesystem::path robots_dir() {
+  namespace fs = std::filesystem;
+  const char* env = std::getenv("GEODESIC_ROBOTS_DIR");
+  if (env != nullptr && *env != '\0') return fs::path(env);
+  std::error_code ec;
+  const fs::path installed(GEO_ROBOTS_INSTALL_DIR);
+  if (fs::is_directory(installed, ec)) return installed;
+  const fs::path program = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path beside = program.parent_path().parent_path() / "share/geodesic/robots";
+    if (fs::is_directory(beside, ec)) return beside;
+  }
+  return fs::path(GEO_ROBOTS_SOURCE_DIR);
+}
+
 /// `file` of a URDF robot: `package://example-robot-data/<path>` in the installed
-/// example-robot-data; an absolute path; else relative to `base_dir`, then to robots/.
+/// example-robot-data; an absolute path; else relative to `base_dir`, then to the built-in
+/// robots' folder (robots_dir()).
 std::filesystem::path urdf_path(Params& params, const std::string& file,
                                 const std::string& base_dir) {
   namespace fs = std::filesystem;
@@ -130,7 +154,7 @@ std::filesystem::path urdf_path(Params& params, const std::string& file,
   std::error_code ec;
   if (!base_dir.empty() && fs::exists(fs::path(base_dir) / path, ec))
     return fs::path(base_dir) / path;
-  return fs::path(GEO_ROBOTS_DIR) / path;
+  return robots_dir() / path;
 }
 
 }  // namespace
@@ -328,7 +352,7 @@ std::unique_ptr<RobotModel> MultibodyRobot::chain_from_params(Params& params,
 std::unique_ptr<RobotModel> MultibodyRobot::builtin_from_params(const std::string& name,
                                                                 Params& params,
                                                                 const std::string& base_dir) {
-  const std::filesystem::path file = std::filesystem::path(GEO_ROBOTS_DIR) / (name + ".json");
+  const std::filesystem::path file = robots_dir() / (name + ".json");
   std::ifstream in(file);
   if (!in) throw ConfigError(params.field("model"), "cannot open " + file.string());
   std::stringstream text;

@@ -3,6 +3,11 @@
 
 Usage: /usr/bin/python3 scripts/plot.py RESULT.json [RESULT.json ...] [--out DIR]
                                         [--format png|pdf|svg]
+       /usr/bin/python3 scripts/plot.py --config CONFIG.json [--result FILE] [--out DIR] ...
+
+--config runs the experiment config through the geodesic Python module (docs/python.md) and
+plots its result as if it had been read from a file (--result also writes that result as JSON).
+The module is imported from PYTHONPATH, else from build/python of this checkout.
 
 Per result file (figures are named after the result's top-level "name"):
   robot model "differential_drive"   <name>_wheels.png         Figure 3: θr, θl and derivatives
@@ -47,10 +52,15 @@ Several results at once:
 
 --format pdf or svg writes the same figures as PDF or SVG (heat maps rasterized). The output
 depends on the input only (no version or date in the metadata, SVG ids from a fixed salt).
-Exit status: 0 on success, 2 when a file cannot be read or is not a result file.
+PNGs are written at DPI (110) dots per inch, and all but the heat maps are reduced to a
+256-colour palette (Pillow, which matplotlib needs anyway): line plots lose nothing and take a
+third of the space.
+Exit status: 0 on success, 2 when a file cannot be read or is not a result file, or when the
+config of --config is invalid or the module cannot be imported.
 Needs Debian's matplotlib (python3-matplotlib, which brings python3-numpy).
 """
 import argparse
+import io
 import json
 import math
 import os
@@ -65,7 +75,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import LogFormatterSciNotation, MaxNLocator, NullLocator  # noqa: E402,E501
 
-DPI = 150
+DPI = 110
 # Metadata without the matplotlib version string or a date, so output depends on the input only.
 METADATA = {"png": {"Software": None},
             "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
@@ -102,6 +112,59 @@ def load_result(path):
         raise NotAResult(f"{path}: cannot read: {e.strerror}")
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise NotAResult(f"{path}: not JSON: {e}")
+    return check_result(doc, path)
+
+
+def plain(value):
+    """A result of the geodesic module as the JSON a result file holds: NumPy arrays as lists,
+    NaN as None."""
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def import_geodesic():
+    """The geodesic module: from PYTHONPATH, else from this checkout's build/python."""
+    try:
+        import geodesic
+    except ImportError:
+        here = os.path.dirname(os.path.abspath(__file__))
+        sys.path.append(os.path.join(here, "..", "build", "python"))
+        try:
+            import geodesic
+        except ImportError as e:
+            raise NotAResult(f"--config: cannot import the geodesic module ({e}); build it "
+                             "(GEO_BUILD_PYTHON) and put its folder on PYTHONPATH")
+    return geodesic
+
+
+def run_config(path, result_path):
+    """Runs the config at `path` through the module; its result document, checked."""
+    geodesic = import_geodesic()
+    try:
+        doc = plain(geodesic.run(path))
+    except (ValueError, OSError) as e:
+        raise NotAResult(f"{path}: {e}")
+    if result_path:
+        tmp = f"{result_path}.tmp.{os.getpid()}"
+        try:
+            os.makedirs(os.path.dirname(result_path) or ".", exist_ok=True)
+            with open(tmp, "w", encoding="utf-8") as f:
+                json.dump(doc, f, indent=1)
+                f.write("\n")
+            os.replace(tmp, result_path)
+        except OSError as e:
+            raise NotAResult(f"--result: cannot write {result_path}: {e.strerror}")
+    return check_result(doc, path)
+
+
+def check_result(doc, path):
     if not isinstance(doc, dict):
         raise NotAResult(f"{path}: not a result file (top level is not an object)")
     for key, kind in (("name", str), ("runs", list), ("config", dict)):
@@ -181,10 +244,25 @@ def title(doc, what):
     return f"{doc['name']}: {what}  (code {doc.get('code_version', '?')})"
 
 
-def save(fig, out_dir, stem, written):
-    """Writes <stem>.<FORMAT>."""
+def save(fig, out_dir, stem, written, palette=True):
+    """Writes <stem>.<FORMAT>; with `palette`, a PNG of 256 colours (no dithering, so that lines
+    and text stay crisp), which line plots fit in; heat maps, with their continuous colour
+    scales, pass palette=False and stay full colour."""
     path = os.path.join(out_dir, f"{stem}.{FORMAT}")
-    fig.savefig(path, dpi=DPI, format=FORMAT, metadata=METADATA[FORMAT])
+    if FORMAT == "png" and palette:
+        buffer = io.BytesIO()
+        fig.savefig(buffer, dpi=DPI, format="png", metadata=METADATA["png"])
+        try:
+            from PIL import Image
+        except ImportError:
+            with open(path, "wb") as f:
+                f.write(buffer.getvalue())
+        else:
+            image = Image.open(buffer).convert("RGB")
+            image.quantize(256, method=Image.Quantize.MEDIANCUT,
+                           dither=Image.Dither.NONE).save(path, "PNG", optimize=True)
+    else:
+        fig.savefig(path, dpi=DPI, format=FORMAT, metadata=METADATA[FORMAT])
     plt.close(fig)
     written.append(path)
 
@@ -382,7 +460,7 @@ def joints_heatmap(doc, run, tr, names, unit, what, out_dir, stem, written):
         bar.ax.tick_params(labelsize=8)
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"{title(doc, what)}\nrun {run_legend(run)}, {n} joints", fontsize=10)
-    save(fig, out_dir, stem, written)
+    save(fig, out_dir, stem, written, palette=False)
 
 
 def rowwise_max(a):
@@ -969,16 +1047,27 @@ def plot_result(doc, path, out_dir, written):
 def main(argv):
     global FORMAT
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("results", nargs="+", metavar="RESULT.json")
+    parser.add_argument("results", nargs="*", metavar="RESULT.json")
+    parser.add_argument("--config", action="append", default=[], metavar="CONFIG.json",
+                        help="run this experiment config through the geodesic module and plot "
+                             "its result (repeatable)")
+    parser.add_argument("--result", metavar="FILE",
+                        help="with one --config: also write its result JSON to FILE")
     parser.add_argument("--out", default="results/figures", help="output directory")
     parser.add_argument("--format", choices=sorted(METADATA), default="png",
                         help="figure file format (default png)")
     args = parser.parse_args(argv)
+    if not args.results and not args.config:
+        parser.error("give result files or --config")
+    if args.result and len(args.config) != 1:
+        parser.error("--result needs exactly one --config")
     FORMAT = args.format
     docs = []
     try:
         for path in args.results:
             docs.append((load_result(path), path))
+        for path in args.config:
+            docs.append((run_config(path, args.result), path))
     except NotAResult as e:
         note(str(e))
         return 2

@@ -10,7 +10,8 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make pkg-config git libeigen3-dev libsundials-dev coinor-libipopt-dev
           nlohmann-json3-dev libbenchmark-dev libgtest-dev libcli11-dev python3 python3-venv
-          python3-pip python3-matplotlib libopenmpi-dev openmpi-bin)
+          python3-pip python3-matplotlib python3-numpy python3-pytest pybind11-dev libopenmpi-dev
+          openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -275,12 +275,22 @@ struct Arkode::Callbacks {
     return 0;
   }
 
+#if SUNDIALS_VERSION_MAJOR >= 7
+  /// SUNDIALS 7: the context's error handler (SUNErrHandlerFn), which names no module; its
+  /// warnings go to the logger instead (sundials::route_errors).
+  static void error(int /*line*/, const char* function, const char* /*file*/, const char* msg,
+                    SUNErrCode /*code*/, void* user_data, SUNContext /*ctx*/) {
+    Arkode& self = *static_cast<Arkode*>(user_data);
+    sundials::record_error(self.last_error_, "ARKODE", nullptr, function, msg);
+  }
+#else
   static void error(int code, const char* module, const char* function, char* msg,
                     void* user_data) {
     if (code == ARK_WARNING) return;  // nothing ends on a warning; errors are kept for messages
     Arkode& self = *static_cast<Arkode*>(user_data);
     sundials::record_error(self.last_error_, "ARKODE", module, function, msg);
   }
+#endif
 };
 
 Arkode::Arkode(const ArkodeOptions& options)
@@ -290,10 +300,21 @@ Arkode::Arkode(const ArkodeOptions& options)
 
 Arkode::~Arkode() = default;
 
+std::unique_ptr<Integrator> Arkode::halved_step() const {
+  if (options_.steps <= 0) return nullptr;
+  ArkodeOptions halved = options_;
+  halved.steps = 2 * options_.steps;
+  return std::make_unique<Arkode>(halved);
+}
+
+int Arkode::order() const { return table_ == nullptr ? 0 : std::min(table_->order, 5); }
+
 std::unique_ptr<Integrator> Arkode::from_params(Params& params) {
   ArkodeOptions o;
   o.table = params.string("table", o.table);
-  o.steps = params.integer("steps", o.steps, 0, 100000000);
+  // Steps and max_steps at most 10⁷ per integration, tolerances in [kMinTol, kMaxTol] (README
+  // "Bounds"; rk4.cc says why).
+  o.steps = params.integer("steps", o.steps, 0, 10000000);
   if (o.steps > 0) {
     for (const char* adaptive : {"rtol", "atol", "max_steps"}) {
       if (params.has(adaptive)) {
@@ -303,9 +324,9 @@ std::unique_ptr<Integrator> Arkode::from_params(Params& params) {
       }
     }
   } else {
-    o.rtol = params.number("rtol", o.rtol);
-    o.atol = params.number("atol", o.atol);
-    o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 1000000000);
+    o.rtol = params.bounded("rtol", o.rtol, kMinTol, kMaxTol);
+    o.atol = params.bounded("atol", o.atol, kMinTol, kMaxTol);
+    o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 10000000);
   }
   if (const std::optional<ArkodeOptions::Violation> v = o.Check()) {
     throw ConfigError(params.field(v->field), v->message);
@@ -330,8 +351,12 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
   };
   if (!ws.ctx) {
     SUNContext ctx = nullptr;
-    if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr) return fail("SUNContext_Create");
+    if (sundials::create_context(&ctx) != 0 || ctx == nullptr) return fail("SUNContext_Create");
     ws.ctx.reset(ctx);
+#if SUNDIALS_VERSION_MAJOR >= 7
+    if (sundials::route_errors(ctx, &Callbacks::error, this) != 0)
+      return fail("SUNContext_PushErrHandler");
+#endif
   }
   auto in = std::make_unique<Instance>();
   in->n = n;
@@ -350,8 +375,11 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
   in->mem.reset(ERKStepCreate(&Callbacks::rhs, 0.0, in->y.get(), ws.ctx.get()));
   if (!in->mem) return fail("ERKStepCreate");
   void* mem = in->mem.get();
-  int flag = ERKStepSetErrHandlerFn(mem, &Callbacks::error, this);
-  if (flag != ARK_SUCCESS) return fail("ERKStepSetErrHandlerFn", flag);
+  int flag = ARK_SUCCESS;
+#if SUNDIALS_VERSION_MAJOR < 7
+  if ((flag = ERKStepSetErrHandlerFn(mem, &Callbacks::error, this)) != ARK_SUCCESS)
+    return fail("ERKStepSetErrHandlerFn", flag);
+#endif
   if ((flag = ERKStepSetUserData(mem, this)) != ARK_SUCCESS)
     return fail("ERKStepSetUserData", flag);
   if ((flag = ERKStepSetTableNum(mem, static_cast<ARKODE_ERKTableID>(table_->id))) != ARK_SUCCESS)

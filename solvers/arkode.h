@@ -104,6 +104,10 @@ class Arkode final : public Integrator {
                               OdeObserver* observer) override;
   /// Fixed steps, or adaptive steps chosen on the base state alone.
   bool base_state_ignores_sensitivities() const override { return true; }
+  /// With fixed steps, the same table at twice the steps; adaptive: null.
+  std::unique_ptr<Integrator> halved_step() const override;
+  /// The table's order, at most 5 (the order of the dense output between steps).
+  int order() const override;
 
  private:
   struct Callbacks;  // the SUNDIALS callbacks, with user_data = this

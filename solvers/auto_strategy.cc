@@ -23,6 +23,8 @@ class BorrowedIntegrator final : public Integrator {
   bool base_state_ignores_sensitivities() const override {
     return inner_.base_state_ignores_sensitivities();
   }
+  std::unique_ptr<Integrator> halved_step() const override { return inner_.halved_step(); }
+  int order() const override { return inner_.order(); }
 
  private:
   Integrator& inner_;
@@ -69,25 +71,32 @@ BvpResult AutoStrategy::solve(const BvpProblem& problem) {
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
+  // Every attempt, and its polish, ends by this.
+  BvpProblem timed = problem;
+  timed.deadline = solve_deadline(problem, started, max_time_s_);
   BvpResult result;
   std::ostringstream tried;
   long iterations = 0, evaluations = 0;
   for (size_t k = 0; k < attempts_.size(); ++k) {
-    if (k > 0 && elapsed() > max_time_s_) {
-      tried << "; stopped before " << attempts_[k].name << ": max_time_s " << max_time_s_;
+    if (k > 0 && std::chrono::steady_clock::now() > timed.deadline) {
+      tried << "; stopped before " << attempts_[k].name << ": time limit";
+      result.status = SolveStatus::kTimeLimit;
       break;
     }
     // Continuation's metric homotopy needs ∂G/∂q and does not apply under no_slip.
     if (attempts_[k].name.starts_with("continuation") &&
         (problem.no_slip != nullptr || !problem.metric->has_tensor_derivatives()))
       continue;
-    result = attempts_[k].solver->solve(problem);
+    // An attempt that is polished needs no error estimate of its own: the polish is checked.
+    timed.estimate_error = problem.estimate_error && attempts_[k].polish == nullptr;
+    result = attempts_[k].solver->solve(timed);
     iterations += result.iterations;
     evaluations += result.rhs_evaluations;
     tried << (k == 0 ? "" : "; ") << attempts_[k].name << ": " << ToString(result.status);
     if (result.status == SolveStatus::kConverged && attempts_[k].polish != nullptr &&
         !result.trajectory.empty() && problem.no_slip == nullptr) {
-      BvpProblem from_here = problem;
+      BvpProblem from_here = timed;
+      from_here.estimate_error = problem.estimate_error;
       from_here.initial_guess = &result.trajectory;
       BvpResult polished = attempts_[k].polish->solve(from_here);
       iterations += polished.iterations;

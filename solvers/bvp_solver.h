@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <memory>
@@ -39,14 +40,30 @@ struct BvpProblem {
   /// collocation from its states at the nodes; both read it by guess_at().
   const Trajectory* initial_guess = nullptr;
   /// Called after each iteration with its number and the boundary error reached (optional;
-  /// for progress reports on long solves).
+  /// for progress reports on long solves). Each grid of a collocation's mesh refinement
+  /// numbers its iterations from 0 again.
   std::function<void(int iteration, double boundary_error)> on_iteration;
+  /// The time by which the solve must end, set by whoever hands the problem on (an outer
+  /// strategy's max_time_s: auto, continuation); none by default. Every strategy also has a
+  /// max_time_s of its own, counted from its start, and ends by the earlier of the two with
+  /// SolveStatus::kTimeLimit (solve_deadline()).
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  /// Whether the solve estimates its discretisation error (shooting with a fixed-step
+  /// integrator, collocation: docs/theory.md eq T19, T20) where its options ask for it. Outer
+  /// strategies turn it off for the solves whose accuracy does not matter: continuation's
+  /// intermediate steps, auto's collocation attempt (which shooting polishes).
+  bool estimate_error = true;
 
   /// What every strategy relies on: a metric, endpoints of its dimension and finite, sample
   /// times increasing from 0 to 1, consistent joint limits containing both endpoints. False
   /// with `error` naming the broken rule otherwise.
   bool IsValid(std::string* error) const;
 };
+
+/// The earlier of problem.deadline and `started` + max_time_s.
+std::chrono::steady_clock::time_point solve_deadline(const BvpProblem& problem,
+                                                     std::chrono::steady_clock::time_point started,
+                                                     double max_time_s);
 
 /// A sampled trajectory; row i of each matrix is the value at t[i].
 struct Trajectory {

@@ -261,28 +261,32 @@ void CollocationTranscription::hessian_structure(int* rows, int* cols) const {
 // ---------------------------------------------------------------------------------------------
 // Options
 
+std::optional<OptionError> CollocationOptions::Check() const {
+  if (nodes < 3) return option_error("nodes", "expected an integer >= 3, got ", nodes);
+  if (!(tol > 0.0)) return option_error("tol", "expected a positive number, got ", tol);
+  if (max_iterations < 0)
+    return option_error("max_iterations", "expected a non-negative integer, got ", max_iterations);
+  if (linear_solver != "mumps")
+    return option_error("linear_solver",
+                        "expected \"mumps\" (the only linear solver of this Ipopt build), got \"",
+                        linear_solver, "\"");
+  if (print_level < 0 || print_level > 12)
+    return option_error("print_level", "expected an integer in [0, 12], got ", print_level);
+  if (!(max_time_s > 0.0))
+    return option_error("max_time_s", "expected a positive number, got ", max_time_s);
+  if (!(speed_tol > 0.0))
+    return option_error("speed_tol", "expected a positive number, got ", speed_tol);
+  if (!(path_tol > 0.0))
+    return option_error("path_tol", "expected a positive number, got ", path_tol);
+  if (max_nodes < nodes)
+    return option_error("max_nodes", "expected at least nodes (", nodes, "), got ", max_nodes);
+  return std::nullopt;
+}
+
 bool CollocationOptions::IsValid(std::string* error) const {
-  std::ostringstream msg;
-  if (nodes < 3) {
-    msg << "nodes: expected an integer >= 3, got " << nodes;
-  } else if (!(tol > 0.0)) {
-    msg << "tol: expected a positive number, got " << tol;
-  } else if (max_iterations < 0) {
-    msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
-  } else if (linear_solver != "mumps") {
-    msg << "linear_solver: expected \"mumps\" (the only linear solver of this Ipopt build), got \""
-        << linear_solver << "\"";
-  } else if (print_level < 0 || print_level > 12) {
-    msg << "print_level: expected an integer in [0, 12], got " << print_level;
-  } else if (!(max_time_s > 0.0)) {
-    msg << "max_time_s: expected a positive number, got " << max_time_s;
-  } else if (!(speed_tol > 0.0)) {
-    msg << "speed_tol: expected a positive number, got " << speed_tol;
-  } else {
-    return true;
-  }
-  if (error != nullptr) *error = msg.str();
-  return false;
+  const std::optional<OptionError> e = Check();
+  if (e && error != nullptr) *error = e->text();
+  return !e;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -353,8 +357,9 @@ Collocation::~Collocation() = default;
 std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
                                                     std::unique_ptr<Integrator> /*integrator*/) {
   CollocationOptions o;
-  // 10⁵ nodes already take about 1.3 GB and 12 s in Ipopt and MUMPS.
-  o.nodes = params.integer("nodes", o.nodes, 3, 100000);
+  // 10⁵ nodes of the paper's arm took about 1.3 GB and 12 s in Ipopt and MUMPS; the error
+  // estimate solves a grid of 2N − 1 nodes too.
+  o.nodes = params.integer("nodes", o.nodes, 3, CollocationOptions::kMaxNodes / 2);
   o.scheme = params.choice("scheme", {"hermite_simpson", "trapezoidal"}, "hermite_simpson") ==
                      "hermite_simpson"
                  ? CollocationScheme::kHermiteSimpson
@@ -368,13 +373,21 @@ std::unique_ptr<BvpSolver> Collocation::from_params(Params& params, int /*dof*/,
   o.print_level = params.integer("print_level", o.print_level, 0, 12);
   o.max_time_s = params.bounded("max_time_s", o.max_time_s, kMinTimeS, kMaxTimeS);
   o.speed_tol = params.bounded("speed_tol", o.speed_tol, kMinTol, 1.0);
-  std::string error;
-  if (!o.IsValid(&error)) {
-    const size_t colon = error.find(':');
-    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
-  }
+  o.error_estimate = params.boolean("error_estimate", o.error_estimate);
+  o.path_tol = params.bounded("path_tol", o.path_tol, kMinTol, 1.0);
+  o.mesh_refinement = params.boolean("mesh_refinement", o.mesh_refinement);
+  o.max_nodes = params.integer("max_nodes", std::max(o.max_nodes, 2 * o.nodes - 1), o.nodes,
+                               CollocationOptions::kMaxNodes);
+  throw_if(o.Check(), params);
   return std::make_unique<Collocation>(o);
 }
+
+struct Collocation::Grid {
+  BvpProblem problem;  // the problem, with the grid's first guess
+  Trajectory guess;
+  std::unique_ptr<collocation_support::IpoptSolve<CollocationTranscription>> ipopt;
+  BvpResult result;
+};
 
 BvpResult Collocation::solve(const BvpProblem& problem) {
   const auto started = std::chrono::steady_clock::now();
@@ -385,8 +398,6 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     result.message = error;
     return result;
   }
-  const int n = problem.metric->dimension();
-
   if (!ipopt_) ipopt_ = std::make_unique<IpoptState>();
   Ipopt::SmartPtr<Ipopt::IpoptApplication>& made =
       problem.no_slip != nullptr ? ipopt_->no_slip_app : ipopt_->app;
@@ -401,8 +412,31 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
   Ipopt::IpoptApplication& app = *made;
   if (problem.no_slip != nullptr) return solve_no_slip(problem, options_, app, started);
 
-  collocation_support::IpoptSolve<CollocationTranscription> ipopt(
-      app, problem, options_, started, *problem.metric, options_.nodes, options_.scheme);
+  std::unique_ptr<Grid> grid =
+      solve_grid(app, problem, options_.nodes, problem.initial_guess, started);
+  if (grid->result.status == SolveStatus::kConverged && options_.error_estimate &&
+      problem.estimate_error)
+    grid = estimate_and_refine(app, problem, std::move(grid), started);
+  result = std::move(grid->result);
+  result.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+std::unique_ptr<Collocation::Grid> Collocation::solve_grid(
+    Ipopt::IpoptApplication& app, const BvpProblem& problem, int nodes, const Trajectory* guess,
+    std::chrono::steady_clock::time_point started) {
+  auto grid = std::make_unique<Grid>();
+  grid->problem = problem;
+  if (guess != nullptr && guess != problem.initial_guess) {
+    grid->guess = *guess;
+    grid->problem.initial_guess = &grid->guess;
+  }
+  const int n = problem.metric->dimension();
+  grid->ipopt = std::make_unique<collocation_support::IpoptSolve<CollocationTranscription>>(
+      app, grid->problem, options_, started, *problem.metric, nodes, options_.scheme);
+  collocation_support::IpoptSolve<CollocationTranscription>& ipopt = *grid->ipopt;
+  BvpResult& result = grid->result;
   std::ostringstream msg;
   ipopt.report_status(
       "; the joint limits bound every node: a limit that cuts the collocated geodesic leaves the "
@@ -429,7 +463,86 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
   ipopt.finish(ipopt.tnlp().objective, speed_drift,
                {{"singular_evaluations", static_cast<double>(nlp.singular_evaluations())}},
                msg.str(), sample, result);
-  return result;
+  return grid;
+}
+
+std::unique_ptr<Collocation::Grid> Collocation::estimate_and_refine(
+    Ipopt::IpoptApplication& app, const BvpProblem& problem, std::unique_ptr<Grid> grid,
+    std::chrono::steady_clock::time_point started) {
+  const int n = problem.metric->dimension();
+  const double two_p = options_.scheme == CollocationScheme::kHermiteSimpson ? 16.0 : 4.0;
+  int refinements = 0;
+  long iterations = grid->result.iterations, evaluations = grid->result.rhs_evaluations;
+  std::ostringstream note;
+  double estimate = -1.0;
+  for (;;) {
+    const int nodes = grid->ipopt->nlp().nodes(), finer = 2 * nodes - 1;
+    if (finer > options_.max_nodes) {
+      grid->result.status = SolveStatus::kInaccurate;
+      note << (estimate < 0.0 ? "; its error cannot be estimated" : "; mesh refinement stopped")
+           << ": the next grid, " << finer << " nodes, would exceed max_nodes "
+           << options_.max_nodes;
+      break;
+    }
+    // The finer grid starts from this one's interpolant at its nodes (guess_at() is exact there).
+    std::vector<double> fine_times(static_cast<size_t>(finer));
+    for (int k = 0; k < finer; ++k)
+      fine_times[static_cast<size_t>(k)] = static_cast<double>(k) / (finer - 1);
+    Trajectory guess;
+    sample(grid->ipopt->nlp(), grid->ipopt->tnlp().solution(), fine_times, guess);
+    std::unique_ptr<Grid> fine = solve_grid(app, problem, finer, &guess, started);
+    iterations += fine->result.iterations;
+    evaluations += fine->result.rhs_evaluations;
+    if (fine->result.status != SolveStatus::kConverged) {
+      grid->result.status = fine->result.status == SolveStatus::kTimeLimit
+                                ? SolveStatus::kTimeLimit
+                                : SolveStatus::kInaccurate;
+      note << "; its error could not be estimated: the grid of " << finer << " nodes ended "
+           << ToString(fine->result.status) << " (" << fine->result.message << ")";
+      break;
+    }
+    // q of this grid's interpolant against the finer grid's nodes: at the shared nodes (node k
+    // of this grid is node 2k of the finer one) and at this grid's interval midpoints, where
+    // the interpolant's own error shows (it is what the samples report).
+    const std::vector<double>& y = fine->ipopt->tnlp().solution();
+    double difference = 0.0;
+    for (int k = 0; k < finer; ++k) {
+      const Eigen::Map<const Eigen::VectorXd> q_fine(y.data() + fine->ipopt->nlp().node_offset(k),
+                                                     n);
+      difference =
+          std::max(difference, (guess.q.row(k).transpose() - q_fine).cwiseAbs().maxCoeff());
+    }
+    estimate = difference * two_p / (two_p - 1.0);
+    if (estimate <= options_.path_tol) {
+      note << "; error estimate " << estimate << " (against " << finer << " nodes)";
+      break;
+    }
+    if (!options_.mesh_refinement) {
+      grid->result.status = SolveStatus::kInaccurate;
+      note << ", but its error estimate " << estimate << " (against " << finer
+           << " nodes) is above path_tol " << options_.path_tol
+           << ": more nodes (or mesh_refinement)";
+      break;
+    }
+    // The finer grid is the better answer; its own estimate from the same pair, eq T20.
+    grid = std::move(fine);
+    ++refinements;
+    estimate = difference / (two_p - 1.0);
+    if (estimate <= options_.path_tol) {
+      note << "; error estimate " << estimate << " (against " << nodes << " nodes)";
+      break;
+    }
+  }
+  BvpResult& result = grid->result;
+  if (estimate >= 0.0) result.statistics["error_estimate"] = estimate;
+  result.statistics["refinements"] = refinements;
+  if (refinements > 0)
+    note << "; mesh refined " << refinements << " time" << (refinements == 1 ? "" : "s") << " from "
+         << options_.nodes << " to " << grid->ipopt->nlp().nodes() << " nodes";
+  result.message += note.str();
+  result.iterations = static_cast<int>(iterations);
+  result.rhs_evaluations = evaluations;
+  return grid;
 }
 
 }  // namespace geo

@@ -1,12 +1,18 @@
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "core/option_error.h"
 #include "solvers/bvp_solver.h"
+
+namespace Ipopt {
+class IpoptApplication;
+}
 
 namespace geo {
 
@@ -44,7 +50,20 @@ struct CollocationOptions {
   /// error (2e-5 for 20 trapezoidal nodes on the paper case), while a solution across the
   /// singular set varies by O(1).
   double speed_tol = 1e-3;
+  /// The discretisation error estimate (docs/theory.md eq T20): a converged grid of N nodes is
+  /// compared with the solution on the grid of 2N − 1 (the same nodes and their midpoints); the
+  /// largest difference of q at the shared nodes, times 2ᵖ/(2ᵖ − 1) (p = 4 Hermite–Simpson, 2
+  /// trapezoidal), estimates the error of the N-node solution. Above path_tol the solve is
+  /// kInaccurate, unless mesh_refinement goes on to the finer grid, and again (doubling the
+  /// intervals), until the estimate is within path_tol or the next grid would exceed max_nodes.
+  bool error_estimate = true;
+  double path_tol = 1e-6;
+  bool mesh_refinement = true;
+  int max_nodes = 2000;  ///< default: the larger of 2000 and 2 nodes − 1
+  static constexpr int kMaxNodes = 40000;
 
+  /// The first option out of range, if any.
+  std::optional<OptionError> Check() const;
   /// True when every option is in range; otherwise false with `error` naming the option.
   bool IsValid(std::string* error) const;
 };
@@ -190,8 +209,9 @@ class Collocation final : public BvpSolver {
   explicit Collocation(const CollocationOptions& options);
   ~Collocation() override;
   /// Reads nodes, scheme ("hermite_simpson" | "trapezoidal"), tol, max_iterations, hessian
-  /// ("exact" | "limited-memory"), linear_solver ("mumps"), print_level and max_time_s from a
-  /// run's `bvp` object. The integrator is not used.
+  /// ("exact" | "limited-memory"), linear_solver ("mumps"), print_level, max_time_s,
+  /// speed_tol, error_estimate, path_tol, mesh_refinement and max_nodes from a run's `bvp`
+  /// object. The integrator is not used.
   static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
                                                 std::unique_ptr<Integrator> integrator);
 
@@ -201,6 +221,17 @@ class Collocation final : public BvpSolver {
   BvpResult solve(const BvpProblem& problem) override;
 
  private:
+  struct Grid;  // one grid's solve: its problem, first guess, Ipopt solve and result
+  /// The Riemannian problem on a grid of `nodes` from `guess` (null: the problem's own).
+  std::unique_ptr<Grid> solve_grid(Ipopt::IpoptApplication& app, const BvpProblem& problem,
+                                   int nodes, const Trajectory* guess,
+                                   std::chrono::steady_clock::time_point started);
+  /// Eq T20 on a converged grid: estimates its error against the next grid and, with
+  /// mesh_refinement, refines until the estimate is within path_tol; returns the grid reported.
+  std::unique_ptr<Grid> estimate_and_refine(Ipopt::IpoptApplication& app, const BvpProblem& problem,
+                                            std::unique_ptr<Grid> grid,
+                                            std::chrono::steady_clock::time_point started);
+
   struct IpoptState;  // the Ipopt applications, one per problem kind (Riemannian, no-slip),
                       // each made on its kind's first solve and kept: its set-up (option
                       // registration) costs more than a small solve

@@ -84,12 +84,6 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const CollocationOptio
   return app;
 }
 
-std::chrono::steady_clock::time_point deadline(std::chrono::steady_clock::time_point started,
-                                               double max_time_s) {
-  return started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                       std::chrono::duration<double>(max_time_s));
-}
-
 bool IterationMonitor::after_iteration(int iteration, double constraint_violation) {
   iterations_ = iteration;
   if (problem_.on_iteration) problem_.on_iteration(iteration, constraint_violation);
@@ -109,16 +103,21 @@ SolveStatus solve_status(Ipopt::ApplicationReturnStatus status, bool timed_out, 
     case Ipopt::Solved_To_Acceptable_Level:
       return SolveStatus::kInaccurate;
     case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::Maximum_CpuTime_Exceeded:
       return SolveStatus::kMaxIterations;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      msg << " (CPU time above max_time_s " << options.max_time_s << " s)";
+      return SolveStatus::kTimeLimit;
     case Ipopt::User_Requested_Stop:
       if (!timed_out) return SolveStatus::kStalled;
-      msg << " (wall time above max_time_s " << options.max_time_s << " s)";
-      return SolveStatus::kMaxIterations;
+      msg << " (the time limit: max_time_s " << options.max_time_s
+          << " s, or the calling strategy's)";
+      return SolveStatus::kTimeLimit;
     case Ipopt::Invalid_Option:
     case Ipopt::Invalid_Problem_Definition:
       return SolveStatus::kInvalidInput;
     case Ipopt::Infeasible_Problem_Detected:
+      if (infeasible_hint != nullptr) msg << infeasible_hint;
+      return SolveStatus::kInfeasible;
     case Ipopt::Restoration_Failed:
     case Ipopt::Search_Direction_Becomes_Too_Small:
     case Ipopt::Diverging_Iterates:

@@ -40,10 +40,6 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const CollocationOptio
 /// state and is not thread-safe, so the solves of a multi-threaded batch take turns.
 std::mutex& ipopt_mutex();
 
-/// The deadline of a solve started at `started` that may take `max_time_s` seconds.
-std::chrono::steady_clock::time_point deadline(std::chrono::steady_clock::time_point started,
-                                               double max_time_s);
-
 /// What a TNLP's intermediate_callback does: keep the iteration count, report it to
 /// BvpProblem::on_iteration, and stop past the deadline (Ipopt 3.11 limits CPU time only; this
 /// stops it, as User_Requested_Stop, on wall time too).
@@ -281,8 +277,9 @@ class IpoptSolve {
       : problem_(problem),
         options_(options),
         started_(started),
-        tnlp_(new TranscriptionTnlp<Transcription>(problem, deadline(started, options.max_time_s),
-                                                   std::forward<Args>(args)...)) {
+        tnlp_(new TranscriptionTnlp<Transcription>(
+            problem, solve_deadline(problem, started, options.max_time_s),
+            std::forward<Args>(args)...)) {
     {
       const std::lock_guard<std::mutex> lock(ipopt_mutex());
       ipopt_status_ = app.OptimizeTNLP(tnlp_);
@@ -328,7 +325,7 @@ class IpoptSolve {
     }
     result.rhs_evaluations = nlp.metric_evaluations();
     result.statistics = {
-        {"nodes", options_.nodes},
+        {"nodes", nlp.nodes()},
         {"variables", nlp.variables()},
         {"constraints", nlp.constraints()},
         {"jacobian_nonzeros", nlp.jacobian_nonzeros()},

@@ -8,23 +8,24 @@
 
 namespace geo {
 
+std::optional<OptionError> ContinuationOptions::Check() const {
+  if (!(initial_step > 0.0 && initial_step <= 1.0))
+    return option_error("initial_step", "expected a value in (0, 1], got ", initial_step);
+  if (!(min_step > 0.0 && min_step <= initial_step))
+    return option_error("min_step", "expected a value in (0, initial_step], got ", min_step);
+  if (max_steps < 1)
+    return option_error("max_steps", "expected a positive integer, got ", max_steps);
+  if (!(max_time_s > 0.0))
+    return option_error("max_time_s", "expected a positive number, got ", max_time_s);
+  if (guess_samples < 2)
+    return option_error("guess_samples", "expected at least 2, got ", guess_samples);
+  return std::nullopt;
+}
+
 bool ContinuationOptions::IsValid(std::string* error) const {
-  std::ostringstream msg;
-  if (!(initial_step > 0.0 && initial_step <= 1.0)) {
-    msg << "initial_step: expected a value in (0, 1], got " << initial_step;
-  } else if (!(min_step > 0.0 && min_step <= initial_step)) {
-    msg << "min_step: expected a value in (0, initial_step], got " << min_step;
-  } else if (max_steps < 1) {
-    msg << "max_steps: expected a positive integer, got " << max_steps;
-  } else if (!(max_time_s > 0.0)) {
-    msg << "max_time_s: expected a positive number, got " << max_time_s;
-  } else if (guess_samples < 2) {
-    msg << "guess_samples: expected at least 2, got " << guess_samples;
-  } else {
-    return true;
-  }
-  if (error != nullptr) *error = msg.str();
-  return false;
+  const std::optional<OptionError> e = Check();
+  if (e && error != nullptr) *error = e->text();
+  return !e;
 }
 
 Continuation::Continuation(const ContinuationOptions& options, std::unique_ptr<BvpSolver> inner)
@@ -40,14 +41,10 @@ std::unique_ptr<BvpSolver> Continuation::from_params(Params& params, int dof,
   o.min_step = params.positive("min_step", o.min_step);
   o.max_steps = params.integer("max_steps", o.max_steps, 1, 100000);
   o.max_time_s = params.bounded("max_time_s", o.max_time_s, kMinTimeS, kMaxTimeS);
-  std::string error;
-  if (!o.IsValid(&error)) {
-    const size_t colon = error.find(':');
-    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
-  }
+  throw_if(o.Check(), params);
   std::unique_ptr<BvpSolver> inner;
-  const nlohmann::json shooting = {{"type", "shooting"}};
-  Params ip = params.has("inner") ? params.object("inner") : params.reread(shooting);
+  static const nlohmann::json kShooting = {{"type", "shooting"}};
+  Params ip = params.object("inner", kShooting);
   const std::string type = ip.string("type");
   if (type == "continuation")
     throw ConfigError(ip.field("type"), "a continuation inside a continuation");
@@ -61,6 +58,8 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
+  const auto deadline = solve_deadline(problem, started, options_.max_time_s);
+  const auto out_of_time = [&] { return std::chrono::steady_clock::now() > deadline; };
   BvpResult result;
   std::string error;
   if (!problem.IsValid(&error) || !options_.IsValid(&error)) {
@@ -96,6 +95,8 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
     BvpProblem sub = problem;
     sub.on_iteration = nullptr;
     sub.t_samples = times;
+    sub.deadline = deadline;
+    sub.estimate_error = false;  // only the last solve's accuracy matters
     if (metric_homotopy) {
       homotopy->set_s(s_try);
       sub.metric = homotopy.get();
@@ -109,12 +110,13 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
     result.rhs_evaluations += r.rhs_evaluations;
   };
   while (s < 1.0) {
-    if (accepted + rejected >= options_.max_steps || elapsed() > options_.max_time_s) {
+    const bool timed_out = out_of_time();
+    if (accepted + rejected >= options_.max_steps || timed_out) {
       std::ostringstream msg;
       msg << "continuation stopped at s = " << s << " after " << accepted + rejected << " steps ("
-          << (elapsed() > options_.max_time_s ? "max_time_s" : "max_steps") << ")";
+          << (timed_out ? "time limit" : "max_steps") << ")";
       if (!last_failure.empty()) msg << "; last failure: " << last_failure;
-      result.status = SolveStatus::kMaxIterations;
+      result.status = timed_out ? SolveStatus::kTimeLimit : SolveStatus::kMaxIterations;
       result.message = msg.str();
       break;
     }
@@ -159,6 +161,7 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
     // The real problem from the last solution, at the problem's own samples.
     BvpProblem final_problem = problem;
     final_problem.initial_guess = &guess;
+    final_problem.deadline = deadline;
     BvpResult r = inner_->solve(final_problem);
     const int iterations = result.iterations;
     const long evaluations = result.rhs_evaluations;

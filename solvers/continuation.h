@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "core/option_error.h"
 #include "solvers/bvp_solver.h"
 
 namespace geo {
@@ -20,6 +21,8 @@ struct ContinuationOptions {
   double max_time_s = 60.0;    ///< wall time at most, checked between steps
   int guess_samples = 101;     ///< samples of each accepted solution, the next step's guess
 
+  /// The first option out of range, if any.
+  std::optional<OptionError> Check() const;
   bool IsValid(std::string* error) const;
 };
 

@@ -128,11 +128,20 @@ struct Cvode::Callbacks {
     return jac.allFinite() ? 0 : reject_non_finite(self, t);
   }
 
+#if SUNDIALS_VERSION_MAJOR >= 7
+  /// SUNDIALS 7: the context's error handler (SUNErrHandlerFn), which names no module.
+  static void error(int /*line*/, const char* function, const char* /*file*/, const char* msg,
+                    SUNErrCode /*code*/, void* user_data, SUNContext /*ctx*/) {
+    Cvode& self = *static_cast<Cvode*>(user_data);
+    sundials::record_error(self.last_error_, "CVODES", nullptr, function, msg);
+  }
+#else
   static void error(int /*code*/, const char* module, const char* function, char* msg,
                     void* user_data) {
     Cvode& self = *static_cast<Cvode*>(user_data);
     sundials::record_error(self.last_error_, "CVODES", module, function, msg);
   }
+#endif
 };
 
 bool CvodeOptions::IsValid(std::string* error) const {
@@ -161,9 +170,11 @@ std::unique_ptr<Integrator> Cvode::from_params(Params& params) {
   o.method = params.choice("method", {"adams", "bdf"}, "adams") == "adams"
                  ? CvodeOptions::Method::kAdams
                  : CvodeOptions::Method::kBdf;
-  o.rtol = params.number("rtol", o.rtol);
-  o.atol = params.number("atol", o.atol);
-  o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 1000000000);
+  // Tolerances in [kMinTol, kMaxTol], max_steps at most 10⁷ per integration (README "Bounds";
+  // rk4.cc says why).
+  o.rtol = params.bounded("rtol", o.rtol, kMinTol, kMaxTol);
+  o.atol = params.bounded("atol", o.atol, kMinTol, kMaxTol);
+  o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 10000000);
   o.max_step = params.number("max_step", o.max_step);
   std::string error;
   if (!o.IsValid(&error)) {
@@ -186,8 +197,12 @@ bool Cvode::prepare(int m, int k, std::string& message) {
   in->m = m;
   in->k = k;
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr) return fail("SUNContext_Create");
+  if (sundials::create_context(&ctx) != 0 || ctx == nullptr) return fail("SUNContext_Create");
   in->ctx.reset(ctx);
+#if SUNDIALS_VERSION_MAJOR >= 7
+  if (sundials::route_errors(ctx, &Callbacks::error, this) != 0)
+    return fail("SUNContext_PushErrHandler");
+#endif
   in->x.reset(N_VNew_Serial(m, ctx));
   if (!in->x) return fail("N_VNew_Serial");
   // Fused vector operations: CVODES combines many short vectors (Nordsieck history, the k
@@ -202,8 +217,11 @@ bool Cvode::prepare(int m, int k, std::string& message) {
       CVodeCreate(options_.method == CvodeOptions::Method::kAdams ? CV_ADAMS : CV_BDF, ctx));
   if (!in->mem) return fail("CVodeCreate");
   void* mem = in->mem.get();
-  int flag = CVodeSetErrHandlerFn(mem, &Callbacks::error, this);
-  if (flag != CV_SUCCESS) return fail("CVodeSetErrHandlerFn", flag);
+  int flag = CV_SUCCESS;
+#if SUNDIALS_VERSION_MAJOR < 7
+  if ((flag = CVodeSetErrHandlerFn(mem, &Callbacks::error, this)) != CV_SUCCESS)
+    return fail("CVodeSetErrHandlerFn", flag);
+#endif
   if ((flag = CVodeSetUserData(mem, this)) != CV_SUCCESS) return fail("CVodeSetUserData", flag);
   if ((flag = CVodeInit(mem, &Callbacks::rhs, 0.0, in->x.get())) != CV_SUCCESS)
     return fail("CVodeInit", flag);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <memory>
 
 #include <Eigen/Core>
@@ -58,6 +59,13 @@ class ShootingFlow : public OdeSystem {
   double singular_t() const { return singular_t_; }
   const Eigen::VectorXd& singular_q() const { return singular_q_; }
   void clear_singularity() { singular_ = false; }
+  /// The evaluations fail (rhs() returns −1) once `deadline` has passed, so that a wall-time
+  /// limit also ends an integration in progress; timed_out() then says so.
+  void set_deadline(std::chrono::steady_clock::time_point deadline) {
+    deadline_ = deadline;
+    timed_out_ = false;
+  }
+  bool timed_out() const { return timed_out_; }
   const Metric& metric() const { return metric_; }
   /// The workspace of this flow's metric evaluations.
   MetricData& metric_data() const { return *data_; }
@@ -65,6 +73,14 @@ class ShootingFlow : public OdeSystem {
  protected:
   /// Records a singular point (the first of an integration) and returns −1.
   int fail(double t, VecIn q);
+  /// True once the deadline has passed; the clock is read every 32nd call (an evaluation of
+  /// the flow costs more than 32 clock reads' share of it).
+  bool past_deadline() {
+    if (timed_out_) return true;
+    if ((++clock_calls_ & 31U) != 0U) return false;
+    timed_out_ = std::chrono::steady_clock::now() > deadline_;
+    return timed_out_;
+  }
 
   const Metric& metric_;
   std::unique_ptr<MetricData> data_;
@@ -74,6 +90,9 @@ class ShootingFlow : public OdeSystem {
 
  private:
   bool singular_ = false;
+  bool timed_out_ = false;
+  unsigned clock_calls_ = 0;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
   double singular_t_ = 0.0;
   Eigen::VectorXd singular_q_;
 };

@@ -11,6 +11,7 @@ GeodesicOde::GeodesicOde(const Metric& metric, Sensitivity sensitivity)
 }
 
 int GeodesicOde::rhs(double t, VecIn y, VecOut ydot) {
+  if (past_deadline()) return -1;
   const auto q = y.head(n_);
   const auto v = y.segment(n_, n_);
   ydot.head(n_) = v;
@@ -31,6 +32,7 @@ int GeodesicOde::rhs(double t, VecIn y, VecOut ydot) {
 }
 
 int GeodesicOde::base_rhs(double t, VecIn x, VecOut xdot) {
+  if (past_deadline()) return -1;
   xdot.head(n_) = x.segment(n_, n_);
   return metric_.acceleration(x.head(n_), x.segment(n_, n_), xdot.segment(n_, n_), *data_)
              ? 0

@@ -70,6 +70,13 @@ class Integrator {
   /// output times do not change the steps. Shooting then integrates a trial it expects to
   /// converge without its Jacobian, and takes the samples from that integration.
   virtual bool base_state_ignores_sensitivities() const { return false; }
+  /// A fixed-step integrator: the same method with half its step (twice the steps), for the
+  /// step-doubling estimate of the discretisation error (docs/theory.md eq T19). Null for an
+  /// adaptive integrator, which controls its error itself (rtol, atol).
+  virtual std::unique_ptr<Integrator> halved_step() const { return nullptr; }
+  /// The order p of the global error O(hᵖ) at the output times (the dense output's included),
+  /// for halved_step()'s estimate; 0 when unknown.
+  virtual int order() const { return 0; }
 };
 
 using IntegratorRegistry = Registry<Integrator, Params&>;

@@ -92,6 +92,7 @@ bool NoSlipFlow::tangent(VecIn x, MatIn dx, MatOut dxdot) {
 }
 
 int NoSlipFlow::rhs(double t, VecIn y, VecOut ydot) {
+  if (past_deadline()) return -1;
   const auto x = y.head(2 * n_);
   if (!values(x)) return fail(t, x.head(n_));
   ydot.head(2 * n_) = xdot_;
@@ -102,6 +103,7 @@ int NoSlipFlow::rhs(double t, VecIn y, VecOut ydot) {
 }
 
 int NoSlipFlow::base_rhs(double t, VecIn x, VecOut xdot) {
+  if (past_deadline()) return -1;
   if (!values(x)) return fail(t, x.head(n_));
   xdot = xdot_;
   return 0;

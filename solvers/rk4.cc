@@ -19,7 +19,10 @@ std::string at_time(const char* what, double t, int code = 0) {
 }  // namespace
 
 std::unique_ptr<Integrator> Rk4::from_params(Params& params) {
-  return std::make_unique<Rk4>(params.integer("steps", 400, 1, 100000000));
+  // At most 10⁷ steps per integration (README "Bounds"): no memory grows with them, but beyond,
+  // one integration of the variational system takes minutes and round-off outweighs the O(h⁴)
+  // truncation error (h = 10⁻⁷ on t ∈ [0, 1]).
+  return std::make_unique<Rk4>(params.integer("steps", 400, 1, 10000000));
 }
 
 IntegrationResult Rk4::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,

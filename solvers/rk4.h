@@ -22,6 +22,11 @@ class Rk4 final : public Integrator {
                               OdeObserver* observer) override;
   /// Every component takes the same fixed steps, elementwise.
   bool base_state_ignores_sensitivities() const override { return true; }
+  std::unique_ptr<Integrator> halved_step() const override {
+    return std::make_unique<Rk4>(2 * steps_);
+  }
+  /// The method and its cubic Hermite dense output are both fourth order.
+  int order() const override { return 4; }
 
  private:
   int steps_;

@@ -140,6 +140,13 @@ bool ShootingSystem::shoot(int j, VecIn x, bool with_jacobian, VecOut end, OdeOb
                                                   : integrator_.integrate(ode, ends, y, nullptr);
   count(r);
   if (!r.ok()) {
+    if (ode.timed_out()) {
+      std::ostringstream msg;
+      msg << "the time limit ran out during an integration, at t = " << r.t_reached;
+      message = msg.str();
+      failure = SolveStatus::kTimeLimit;
+      return false;
+    }
     if (ode.hit_singularity()) {
       std::ostringstream msg;
       msg << "metric singular at t = " << ode.singular_t() << ", q = ("
@@ -376,6 +383,15 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
   return true;
 }
 
+void ShootingSystem::set_deadline(std::chrono::steady_clock::time_point deadline) {
+  for (ShootingFlow* flow : {sensitive_v_.get(), sensitive_x_.get(), plain_.get()})
+    flow->set_deadline(deadline);
+}
+
+bool ShootingSystem::timed_out() const {
+  return sensitive_v_->timed_out() || sensitive_x_->timed_out() || plain_->timed_out();
+}
+
 void ShootingSystem::count(const IntegrationResult& r) {
   rhs_evaluations += r.rhs_evaluations;
   integrator_steps += r.steps;
@@ -396,27 +412,33 @@ std::string brief(const char* what, int iterations, double error) {
 
 }  // namespace
 
+std::optional<OptionError> ShootingOptions::Check(int dof) const {
+  if (!(tol > 0.0)) return option_error("tol", "expected a positive number, got ", tol);
+  if (max_iterations < 0)
+    return option_error("max_iterations", "expected a non-negative integer, got ", max_iterations);
+  if (segments < 1 || segments > kMaxSegments)
+    return option_error("segments", "expected an integer in [1, ", kMaxSegments, "], got ",
+                        segments);
+  if (!(speed_tol > 0.0))
+    return option_error("speed_tol", "expected a positive number, got ", speed_tol);
+  if (!(min_step > 0.0 && min_step < 1.0))
+    return option_error("min_step", "expected a value in (0, 1), got ", min_step);
+  if (initial_velocity && initial_velocity->size() != dof)
+    return option_error("initial_velocity", "expected ", dof, " values, got ",
+                        initial_velocity->size());
+  if (initial_velocity && !initial_velocity->allFinite())
+    return option_error("initial_velocity", "expected finite values");
+  if (!(max_time_s > 0.0))
+    return option_error("max_time_s", "expected a positive number, got ", max_time_s);
+  if (!(path_tol > 0.0))
+    return option_error("path_tol", "expected a positive number, got ", path_tol);
+  return std::nullopt;
+}
+
 bool ShootingOptions::IsValid(int dof, std::string* error) const {
-  std::ostringstream msg;
-  if (!(tol > 0.0)) {
-    msg << "tol: expected a positive number, got " << tol;
-  } else if (max_iterations < 0) {
-    msg << "max_iterations: expected a non-negative integer, got " << max_iterations;
-  } else if (segments < 1 || segments > kMaxSegments) {
-    msg << "segments: expected an integer in [1, " << kMaxSegments << "], got " << segments;
-  } else if (!(speed_tol > 0.0)) {
-    msg << "speed_tol: expected a positive number, got " << speed_tol;
-  } else if (!(min_step > 0.0 && min_step < 1.0)) {
-    msg << "min_step: expected a value in (0, 1), got " << min_step;
-  } else if (initial_velocity && initial_velocity->size() != dof) {
-    msg << "initial_velocity: expected " << dof << " values, got " << initial_velocity->size();
-  } else if (initial_velocity && !initial_velocity->allFinite()) {
-    msg << "initial_velocity: expected finite values";
-  } else {
-    return true;
-  }
-  if (error != nullptr) *error = msg.str();
-  return false;
+  const std::optional<OptionError> e = Check(dof);
+  if (e && error != nullptr) *error = e->text();
+  return !e;
 }
 
 Shooting::Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator)
@@ -435,109 +457,72 @@ std::unique_ptr<BvpSolver> Shooting::from_params(Params& params, int dof,
   o.min_step = params.positive("min_step", o.min_step);
   o.speed_tol = params.bounded("speed_tol", o.speed_tol, kMinTol, 1.0);
   if (params.has("initial_velocity")) o.initial_velocity = params.vector("initial_velocity", dof);
-  std::string error;
-  if (!o.IsValid(dof, &error)) {
-    const size_t colon = error.find(':');
-    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
-  }
+  o.max_time_s = params.bounded("max_time_s", o.max_time_s, kMinTimeS, kMaxTimeS);
+  o.error_estimate = params.boolean("error_estimate", o.error_estimate);
+  o.path_tol = params.bounded("path_tol", o.path_tol, kMinTol, 1.0);
+  throw_if(o.Check(dof), params);
   return std::make_unique<Shooting>(o, std::move(integrator));
 }
 
-BvpResult Shooting::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
-  BvpResult result;
-  std::string error;
-  if (!problem.IsValid(&error) || !options_.IsValid(problem.metric->dimension(), &error)) {
-    result.status = SolveStatus::kInvalidInput;
-    result.message = error;
-    return result;
-  }
-  const int n = problem.metric->dimension();
-  ShootingSystem system(problem, *integrator_, options_.segments, options_.jacobian);
-  const int S = system.segments(), N = system.unknowns();
-  // z = (v_0, x_1, ..., x_{S−1}); R = (c_0, ..., c_{S−2}, b) (ShootingSystem).
-  Eigen::VectorXd z(N), z_trial(N), R(N), R_trial(N), delta(N);
-  system.initial_guess(options_.initial_velocity, z);
-  double defect = std::numeric_limits<double>::infinity();  // max |c_j| of the last iterate
-  const auto finish = [&](SolveStatus status, std::string message) {
-    result.status = status;
-    result.initial_velocity = system.initial_velocity(z);
-    if (auto* no_slip = dynamic_cast<NoSlipFlow*>(&system.flow())) {
-      Eigen::VectorXd x0(2 * n);
-      x0.head(n) = problem.q_start;
-      x0.tail(n) = z.head(n);
-      result.initial_costate = no_slip->costate(x0);
-    }
-    result.message = std::move(message);
-    result.rhs_evaluations = system.rhs_evaluations;
-    result.statistics = {
-        {"segments", static_cast<double>(S)},
-        {"max_continuity_defect", S == 1 ? 0.0 : defect},
-        {"integrations", static_cast<double>(system.integrations)},
-        // Summed over the segments: a fixed-step integrator takes S·steps per shot.
-        {"integrator_steps", static_cast<double>(system.integrator_steps)},
-        {"jacobian_evaluations", static_cast<double>(system.jacobian_evaluations)},
-        {"error_test_failures", static_cast<double>(system.error_test_failures)},
-        {"nonlinear_solver_failures", static_cast<double>(system.nonlinear_solver_failures)},
-    };
-    result.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
-  // "converged after 3 Newton iterations, boundary error 1e-13[, continuity defect 2e-14]"
-  const auto summary = [&](const char* what) {
-    std::string text = brief(what, result.iterations, result.boundary_error);
-    if (S > 1) {
-      std::ostringstream msg;
-      msg << ", continuity defect " << defect << " (" << S << " segments)";
-      text += msg.str();
-    }
-    return text;
-  };
-  // The residual's parts: max |b| is the boundary error, max |c_j| the continuity defect.
-  const auto measure = [&](const Eigen::VectorXd& r) {
-    result.boundary_error = r.tail(n).cwiseAbs().maxCoeff();
-    defect = S > 1 ? r.head(N - n).cwiseAbs().maxCoeff() : 0.0;
-  };
+namespace {
 
-  // The largest of the boundary error and the continuity defect, as measure() splits it.
-  const auto error_of = [&](const Eigen::VectorXd& r) {
-    return std::max(r.tail(n).cwiseAbs().maxCoeff(),
-                    S > 1 ? r.head(N - n).cwiseAbs().maxCoeff() : 0.0);
-  };
-  double previous_norm = std::numeric_limits<double>::infinity();  // |R| of the last iterate
+/// One solve of Shooting, in the steps of Ceres' minimizer loop: start(), then, while
+/// finalize_iteration_and_check_if_can_continue(), a Newton direction and a line search along
+/// it; then sample() and check_accuracy(). Each step that ends the solve sets the status and
+/// the message (finish()) and returns false.
+class NewtonShooting {
+ public:
+  NewtonShooting(const BvpProblem& problem, const ShootingOptions& options, Integrator& integrator,
+                 std::chrono::steady_clock::time_point started)
+      : problem_(problem),
+        options_(options),
+        integrator_(integrator),
+        started_(started),
+        deadline_(solve_deadline(problem, started, options.max_time_s)),
+        n_(problem.metric->dimension()),
+        system_(problem, integrator, options.segments, options.jacobian),
+        S_(system_.segments()),
+        N_(system_.unknowns()),
+        z_(N_),
+        z_trial_(N_),
+        R_(N_),
+        R_trial_(N_),
+        delta_(N_),
+        plain_shots_(integrator.base_state_ignores_sensitivities()),
+        sample_into_(problem.t_samples.empty() ? nullptr : &trial_samples_) {
+    system_.set_deadline(deadline_);
+    system_.initial_guess(options.initial_velocity, z_);
+  }
 
-  // Samples taken by the plain shots of an integrator whose base state ignores the
-  // sensitivities (ShootingSystem::evaluate): those of a trial predicted to converge, and of a
-  // given first guess, which is often the solution (docs/theory.md §11: the task line of a
-  // square arc-length metric, eq T6). When that shot converges they are the answer's samples,
-  // and the sampling pass is not integrated again.
-  const bool plain_shots = integrator_->base_state_ignores_sensitivities();
-  Trajectory trial_samples;
-  Trajectory* const sample_into = problem.t_samples.empty() ? nullptr : &trial_samples;
-  bool samples_of_z = false;  // trial_samples holds the samples of z
-  // On a metric whose geodesics are straight task lines a given first guess (the task line,
-  // eq T6) is likely the solution: it is shot without its Jacobian first, which is integrated
-  // (again) only when that shot has not converged. Elsewhere a guess is only near the solution,
-  // and the first shot takes its Jacobian.
-  const bool guessed =
-      (options_.initial_velocity.has_value() || problem.initial_guess != nullptr) &&
-      problem.metric->straight_line_geodesics();
-  bool guess_converged = false;
-  if (guessed && plain_shots && system.evaluate(z, R, false, sample_into) &&
-      error_of(R) <= options_.tol) {
-    guess_converged = true;
-    samples_of_z = system.sampled();
+  /// The first shot. On a metric whose geodesics are straight task lines a given first guess
+  /// (the task line, eq T6) is likely the solution: it is shot without its Jacobian first, which
+  /// is integrated (again) only when that shot has not converged. Elsewhere a guess is only near
+  /// the solution, and the first shot takes its Jacobian.
+  bool start() {
+    const bool guessed =
+        (options_.initial_velocity.has_value() || problem_.initial_guess != nullptr) &&
+        problem_.metric->straight_line_geodesics();
+    if (guessed && plain_shots_ && system_.evaluate(z_, R_, false, sample_into_) &&
+        error_of(R_) <= options_.tol) {
+      samples_of_z_ = system_.sampled();
+      return true;
+    }
+    if (!system_.evaluate(z_, R_, true)) {
+      result_.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached 1
+      finish(system_.failure, system_.message + " (initial guess)");
+      return false;
+    }
+    have_jacobian_ = true;
+    return true;
   }
-  if (!guess_converged && !system.evaluate(z, R, true)) {
-    result.boundary_error = std::numeric_limits<double>::infinity();  // no iterate reached t = 1
-    finish(system.failure, system.message + " (initial guess)");
-    return result;
-  }
-  for (;;) {
-    measure(R);
-    if (problem.on_iteration) problem.on_iteration(result.iterations, result.boundary_error);
-    if (std::max(result.boundary_error, defect) <= options_.tol) {
-      const double drift = system.speed_drift(z);
+
+  /// Measures the iterate; false, with the status set, when it has converged (or is
+  /// inaccurate by its speed), the iteration cap is reached or the time is up.
+  bool finalize_iteration_and_check_if_can_continue() {
+    measure(R_);
+    if (problem_.on_iteration) problem_.on_iteration(result_.iterations, result_.boundary_error);
+    if (std::max(result_.boundary_error, defect_) <= options_.tol) {
+      const double drift = system_.speed_drift(z_);
       if (drift > options_.speed_tol) {
         std::ostringstream msg;
         msg << summary("Newton converged") << ", but the speed q̇ᵀGq̇ drifts by " << drift
@@ -548,27 +533,38 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
       } else {
         finish(SolveStatus::kConverged, summary("converged"));
       }
-      break;
+      return false;
     }
-    if (result.iterations >= options_.max_iterations) {
+    if (result_.iterations >= options_.max_iterations) {
       finish(SolveStatus::kMaxIterations, summary("iteration cap reached"));
-      break;
+      return false;
     }
+    if (std::chrono::steady_clock::now() > deadline_) {
+      finish(SolveStatus::kTimeLimit, summary("time limit reached"));
+      return false;
+    }
+    return true;
+  }
+
+  /// The Newton step δz (ShootingSystem::newton_step); false when the Jacobian lost rank.
+  bool newton_direction() {
     // Below this the Newton step is mostly round-off: R has lost rank.
-    constexpr double kSingularJacobianRcond = 1e-14;
-    const double rcond = system.newton_step(R, delta, kSingularJacobianRcond);
-    if (!(rcond > kSingularJacobianRcond)) {
-      std::ostringstream msg;
-      msg << "shooting Jacobian ∂q(1)/∂" << system.flow().unknowns_name()
-          << (S > 1 ? " (condensed from the segments)" : "") << " is singular (rcond " << rcond
-          << ") after " << result.iterations
-          << " iterations (q_goal is conjugate to q_start along this geodesic)";
-      finish(SolveStatus::kSingularJacobian, msg.str());
-      break;
-    }
-    ++result.iterations;
-    // Backtracking on |R|₂ with the Armijo condition for the Newton direction.
-    const double norm = R.norm();
+    const double rcond = system_.newton_step(R_, delta_, kSingularJacobianRcond);
+    if (rcond > kSingularJacobianRcond) return true;
+    std::ostringstream msg;
+    msg << "shooting Jacobian ∂q(1)/∂" << system_.flow().unknowns_name()
+        << (S_ > 1 ? " (condensed from the segments)" : "") << " is singular (rcond " << rcond
+        << ") after " << result_.iterations
+        << " iterations (q_goal is conjugate to q_start along this geodesic)";
+    finish(SolveStatus::kSingularJacobian, msg.str());
+    return false;
+  }
+
+  /// Backtracking on |R|₂ with the Armijo condition along δz; moves to the accepted trial, or
+  /// returns false (stalled, or the time is up).
+  bool line_search() {
+    ++result_.iterations;
+    const double norm = R_.norm();
     // A converged iterate needs no Jacobian. Quadratic convergence predicts |R_trial| ≈
     // |R| (|R| / |R_previous|)²; when that is below tol the trials are integrated without
     // their Jacobian, and an accepted trial that has not converged after all is integrated
@@ -576,43 +572,225 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     // sensitivities (Integrator::base_state_ignores_sensitivities: fixed steps, or an error
     // control on the base state alone): the iterates and residuals are then the same, and the
     // guess changes only the work done. Such a trial also takes the samples.
-    const double ratio = norm / previous_norm;
+    const double ratio = norm / previous_norm_;
     const bool skip_jacobian =
-        plain_shots && std::isfinite(previous_norm) && norm * ratio * ratio <= options_.tol;
-    previous_norm = norm;
-    double lambda = 1.0;
+        plain_shots_ && std::isfinite(previous_norm_) && norm * ratio * ratio <= options_.tol;
+    previous_norm_ = norm;
     std::string last_failure;
-    for (;;) {
-      z_trial = z + lambda * delta;
-      bool integrated =
-          system.evaluate(z_trial, R_trial, !skip_jacobian, skip_jacobian ? sample_into : nullptr);
-      bool accepted = integrated && R_trial.norm() <= (1.0 - 1e-4 * lambda) * norm;
-      samples_of_z = accepted && system.sampled();
-      if (accepted && skip_jacobian && error_of(R_trial) > options_.tol) {
-        integrated = accepted = system.evaluate(z_trial, R_trial, true);
-        samples_of_z = false;
+    for (double lambda = 1.0; lambda >= options_.min_step; lambda *= 0.5) {
+      z_trial_ = z_ + lambda * delta_;
+      bool integrated = system_.evaluate(z_trial_, R_trial_, !skip_jacobian,
+                                         skip_jacobian ? sample_into_ : nullptr);
+      bool accepted = integrated && R_trial_.norm() <= (1.0 - 1e-4 * lambda) * norm;
+      samples_of_z_ = accepted && system_.sampled();
+      if (integrated && !skip_jacobian) have_jacobian_ = true;
+      if (accepted && skip_jacobian && error_of(R_trial_) > options_.tol) {
+        integrated = accepted = system_.evaluate(z_trial_, R_trial_, true);
+        samples_of_z_ = false;
+        have_jacobian_ = have_jacobian_ || integrated;
       }
-      if (accepted) break;
-      if (!integrated) last_failure = system.message;
-      lambda *= 0.5;
-      if (lambda < options_.min_step) break;
+      if (accepted) {
+        z_.swap(z_trial_);
+        R_.swap(R_trial_);
+        return true;
+      }
+      if (integrated) continue;
+      last_failure = system_.message;
+      if (system_.failure == SolveStatus::kTimeLimit) {
+        finish(SolveStatus::kTimeLimit, summary("time limit reached") + "; " + last_failure);
+        return false;
+      }
     }
-    if (lambda < options_.min_step) {
-      std::string message = summary("line search stalled");
-      if (!last_failure.empty()) message += "; last trial: " + last_failure;
-      finish(SolveStatus::kStalled, message);
-      break;
+    std::string message = summary("line search stalled");
+    if (!last_failure.empty()) message += "; last trial: " + last_failure;
+    finish(SolveStatus::kStalled, message);
+    return false;
+  }
+
+  /// The samples of the last iterate: those of the shot that reached it when it took them
+  /// (ShootingSystem::evaluate), else one integration more, within the time limit (a solve that
+  /// ran out of time is not sampled: the integration could take as long again).
+  void sample() {
+    if (samples_of_z_) {
+      result_.trajectory = std::move(trial_samples_);
+    } else if (!problem_.t_samples.empty() && result_.status != SolveStatus::kTimeLimit) {
+      system_.message = result_.message;
+      if (!system_.sample(z_, result_.trajectory)) {
+        result_.message = system_.message;
+        if (system_.timed_out()) result_.status = SolveStatus::kTimeLimit;
+      }
     }
-    z.swap(z_trial);
-    R.swap(R_trial);
   }
-  if (samples_of_z) {
-    result.trajectory = std::move(trial_samples);
-  } else if (!problem.t_samples.empty()) {
-    system.message = result.message;
-    if (!system.sample(z, result.trajectory)) result.message = system.message;
+
+  /// Eq T19 on a converged solve with a fixed-step integrator (ShootingOptions::error_estimate):
+  /// kInaccurate when the estimate exceeds path_tol, or when it cannot be taken.
+  void check_accuracy() {
+    if (result_.status != SolveStatus::kConverged || !options_.error_estimate ||
+        !problem_.estimate_error)
+      return;
+    std::unique_ptr<Integrator> halved = integrator_.halved_step();
+    if (halved == nullptr) return;  // adaptive: its error is controlled by rtol and atol
+    const auto estimate_started = std::chrono::steady_clock::now();
+    std::string why;
+    if (!have_jacobian_ && !system_.evaluate(z_, R_, true)) why = system_.message;
+    const double estimate = why.empty() ? error_estimate(*halved, why) : -1.0;
+    result_.rhs_evaluations = system_.rhs_evaluations;
+    std::ostringstream msg;
+    if (estimate < 0.0) {
+      result_.status = estimate_timed_out_ || system_.timed_out() ? SolveStatus::kTimeLimit
+                                                                  : SolveStatus::kInaccurate;
+      msg << "; but its error could not be estimated (the shot with half the step: " << why << ")";
+    } else {
+      result_.statistics["error_estimate"] = estimate;
+      msg << ", error estimate " << estimate;
+      if (estimate > options_.path_tol) {
+        result_.status = SolveStatus::kInaccurate;
+        msg << " (step doubling) above path_tol " << options_.path_tol
+            << ": the integrator's steps do not resolve this geodesic (more steps, or an "
+               "adaptive integrator)";
+      }
+    }
+    result_.message += msg.str();
+    result_.solve_time_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - estimate_started).count();
   }
-  return result;
+
+  BvpResult& result() { return result_; }
+
+ private:
+  static constexpr double kSingularJacobianRcond = 1e-14;
+
+  /// The result's status, message, q̇(0) (and the no-slip costate), counters and solve time.
+  void finish(SolveStatus status, std::string message) {
+    result_.status = status;
+    result_.initial_velocity = system_.initial_velocity(z_);
+    if (auto* no_slip = dynamic_cast<NoSlipFlow*>(&system_.flow())) {
+      Eigen::VectorXd x0(2 * n_);
+      x0.head(n_) = problem_.q_start;
+      x0.tail(n_) = z_.head(n_);
+      result_.initial_costate = no_slip->costate(x0);
+    }
+    result_.message = std::move(message);
+    result_.rhs_evaluations = system_.rhs_evaluations;
+    result_.statistics = {
+        {"segments", static_cast<double>(S_)},
+        {"max_continuity_defect", S_ == 1 ? 0.0 : defect_},
+        {"integrations", static_cast<double>(system_.integrations)},
+        // Summed over the segments: a fixed-step integrator takes S·steps per shot.
+        {"integrator_steps", static_cast<double>(system_.integrator_steps)},
+        {"jacobian_evaluations", static_cast<double>(system_.jacobian_evaluations)},
+        {"error_test_failures", static_cast<double>(system_.error_test_failures)},
+        {"nonlinear_solver_failures", static_cast<double>(system_.nonlinear_solver_failures)},
+    };
+    result_.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  /// "converged after 3 Newton iterations, boundary error 1e-13[, continuity defect 2e-14]"
+  std::string summary(const char* what) const {
+    std::string text = brief(what, result_.iterations, result_.boundary_error);
+    if (S_ > 1) {
+      std::ostringstream msg;
+      msg << ", continuity defect " << defect_ << " (" << S_ << " segments)";
+      text += msg.str();
+    }
+    return text;
+  }
+
+  /// The residual's parts: max |b| is the boundary error, max |c_j| the continuity defect.
+  void measure(const Eigen::VectorXd& r) {
+    result_.boundary_error = r.tail(n_).cwiseAbs().maxCoeff();
+    defect_ = S_ > 1 ? r.head(N_ - n_).cwiseAbs().maxCoeff() : 0.0;
+  }
+  /// The larger of the two.
+  double error_of(const Eigen::VectorXd& r) const {
+    return std::max(r.tail(n_).cwiseAbs().maxCoeff(),
+                    S_ > 1 ? r.head(N_ - n_).cwiseAbs().maxCoeff() : 0.0);
+  }
+
+  /// Eq T19: the solution z_h with step h and z_{h/2} = z_h + δz, one Newton step of the problem
+  /// integrated with step h/2 from z_h with the last Jacobian (R_{h/2}(z_h) is O(hᵖ), so δz is,
+  /// and the step's own error is O(h²ᵖ)); the largest difference of q between the two at the
+  /// samples (of the unknowns when there are none), times 2ᵖ/(2ᵖ − 1). Negative, with `why`,
+  /// when it cannot be taken.
+  double error_estimate(Integrator& halved, std::string& why) {
+    ShootingSystem fine(problem_, halved, S_, options_.jacobian);
+    fine.set_deadline(deadline_);
+    Eigen::VectorXd R(N_), dz(N_);
+    const auto counted = [&](double value) {
+      system_.rhs_evaluations += fine.rhs_evaluations;
+      return value;
+    };
+    if (!fine.evaluate(z_, R, false)) {
+      why = fine.message;
+      estimate_timed_out_ = fine.timed_out();
+      return counted(-1.0);
+    }
+    if (!(system_.newton_step(R, dz, kSingularJacobianRcond) > kSingularJacobianRcond)) {
+      why = "the Newton matrix is singular";
+      return counted(-1.0);
+    }
+    double difference = 0.0;
+    if (!result_.trajectory.empty()) {
+      Trajectory fine_samples;
+      if (!fine.sample(z_ + dz, fine_samples)) {
+        why = fine.message;
+        estimate_timed_out_ = fine.timed_out();
+        return counted(-1.0);
+      }
+      difference = (result_.trajectory.q - fine_samples.q).cwiseAbs().maxCoeff();
+    } else {
+      difference = dz.cwiseAbs().maxCoeff();  // the unknowns: q̇(0) and the node states
+    }
+    const double two_p = std::ldexp(1.0, std::max(1, halved.order()));
+    return counted(difference * two_p / (two_p - 1.0));
+  }
+
+  const BvpProblem& problem_;
+  const ShootingOptions& options_;
+  Integrator& integrator_;
+  std::chrono::steady_clock::time_point started_, deadline_;
+  int n_;
+  ShootingSystem system_;
+  int S_, N_;
+  // z = (v_0, x_1, ..., x_{S−1}); R = (c_0, ..., c_{S−2}, b) (ShootingSystem).
+  Eigen::VectorXd z_, z_trial_, R_, R_trial_, delta_;
+  double defect_ = std::numeric_limits<double>::infinity();         // max |c_j| of the last iterate
+  double previous_norm_ = std::numeric_limits<double>::infinity();  // |R| of the last iterate
+  // Samples taken by the plain shots of an integrator whose base state ignores the
+  // sensitivities (ShootingSystem::evaluate): those of a trial predicted to converge, and of a
+  // given first guess, which is often the solution (docs/theory.md §11: the task line of a
+  // square arc-length metric, eq T6). When that shot converges they are the answer's samples,
+  // and the sampling pass is not integrated again.
+  bool plain_shots_;
+  Trajectory trial_samples_;
+  Trajectory* sample_into_;
+  bool samples_of_z_ = false;   // trial_samples_ holds the samples of z_
+  bool have_jacobian_ = false;  // the transition blocks of some iterate were integrated
+  bool estimate_timed_out_ = false;
+  BvpResult result_;
+};
+
+}  // namespace
+
+BvpResult Shooting::solve(const BvpProblem& problem) {
+  const auto started = std::chrono::steady_clock::now();
+  std::string error;
+  if (!problem.IsValid(&error) || !options_.IsValid(problem.metric->dimension(), &error)) {
+    BvpResult result;
+    result.status = SolveStatus::kInvalidInput;
+    result.message = error;
+    return result;
+  }
+  NewtonShooting run(problem, options_, *integrator_, started);
+  if (run.start()) {
+    while (run.finalize_iteration_and_check_if_can_continue()) {
+      if (!run.newton_direction() || !run.line_search()) break;
+    }
+  }
+  run.sample();
+  run.check_accuracy();
+  return std::move(run.result());
 }
 
 }  // namespace geo

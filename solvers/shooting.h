@@ -1,11 +1,13 @@
 #pragma once
 
+#include <chrono>
 #include <optional>
 #include <span>
 #include <vector>
 
 #include <Eigen/LU>
 
+#include "core/option_error.h"
 #include "solvers/bvp_solver.h"
 #include "solvers/flow.h"
 
@@ -38,7 +40,19 @@ struct ShootingOptions {
   /// it replaces v_0 only: the interior nodes start on the joint-space line, q_j = q_start +
   /// t_j (q_goal − q_start), with its velocity v_j = q_goal − q_start.
   std::optional<Eigen::VectorXd> initial_velocity;
+  /// Wall time of the solve at most (with BvpProblem::deadline, the earlier): checked before
+  /// every Newton iteration and line-search trial, and inside the integrations (the flow's
+  /// evaluations fail past it); the solve then ends kTimeLimit.
+  double max_time_s = 60.0;
+  /// With a fixed-step integrator (Integrator::halved_step), a converged solve estimates how far
+  /// its samples are from the exact geodesic by step doubling (docs/theory.md eq T19) and is
+  /// kInaccurate when the estimate exceeds path_tol (radians or metres, as q). Adaptive
+  /// integrators control their error by rtol and atol instead.
+  bool error_estimate = true;
+  double path_tol = 1e-6;
 
+  /// The first option out of range, if any.
+  std::optional<OptionError> Check(int dof) const;
   /// True when every option is in range; otherwise false with `error` naming the option.
   bool IsValid(int dof, std::string* error) const;
 };
@@ -97,6 +111,12 @@ class ShootingSystem {
   /// extended, on failure.
   bool sample(VecIn z, Trajectory& out);
 
+  /// Every flow's evaluations fail past `deadline` (ShootingFlow::set_deadline); a shot that
+  /// ran out of time then fails with kTimeLimit.
+  void set_deadline(std::chrono::steady_clock::time_point deadline);
+  /// Whether an evaluation since the last set_deadline() found the deadline passed.
+  bool timed_out() const;
+
   /// Integrator counters summed over every integration of the solve.
   long rhs_evaluations = 0, integrator_steps = 0, jacobian_evaluations = 0, error_test_failures = 0,
        nonlinear_solver_failures = 0, integrations = 0;
@@ -152,7 +172,8 @@ class Shooting final : public BvpSolver {
  public:
   Shooting(const ShootingOptions& options, std::unique_ptr<Integrator> integrator);
   /// Reads tol, max_iterations, segments, jacobian ("variational" | "finite_difference"),
-  /// min_step, speed_tol and initial_velocity (dof values) from a run's `bvp` object.
+  /// min_step, speed_tol, initial_velocity (dof values), max_time_s, error_estimate and
+  /// path_tol from a run's `bvp` object.
   static std::unique_ptr<BvpSolver> from_params(Params& params, int dof,
                                                 std::unique_ptr<Integrator> integrator);
 

@@ -3,7 +3,33 @@
 #include <cstdlib>
 #include <sstream>
 
+#if SUNDIALS_VERSION_MAJOR >= 7
+#include <sundials/sundials_logger.h>
+#endif
+
 namespace geo::sundials {
+
+int create_context(SUNContext* ctx) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  return SUNContext_Create(SUN_COMM_NULL, ctx);
+#else
+  return SUNContext_Create(nullptr, ctx);
+#endif
+}
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+int route_errors(SUNContext ctx, SUNErrHandlerFn handler, void* user_data) {
+  SUNErrCode code = SUNContext_ClearErrHandlers(ctx);
+  if (code == SUN_SUCCESS) code = SUNContext_PushErrHandler(ctx, handler, user_data);
+  // The logger writes warnings to stdout unless given a file ("" keeps the current one); with
+  // SUNDIALS_LOGGING_LEVEL below warnings this opens nothing and returns success.
+  SUNLogger logger = nullptr;
+  if (code == SUN_SUCCESS) code = SUNContext_GetLogger(ctx, &logger);
+  if (code == SUN_SUCCESS && logger != nullptr)
+    code = SUNLogger_SetWarningFilename(logger, "/dev/null");
+  return code;
+}
+#endif
 
 std::string take_flag_name(char* name, const char* unknown) {
   std::string text = name != nullptr ? name : unknown;

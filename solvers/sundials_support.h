@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include <nvector/nvector_serial.h>
+#include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
 #include <Eigen/Core>
 
@@ -15,7 +16,24 @@
 /// The plumbing the SUNDIALS integrators (solvers/cvode.cc, solvers/arkode.cc) share: owners of
 /// the SUNDIALS objects, views of serial vectors, flag names, error and set-up messages, the
 /// checks of a call's arguments and the observer's output.
+///
+/// SUNDIALS 6 and 7 are both accepted; where their interfaces differ the code branches on
+/// SUNDIALS_VERSION_MAJOR. 6 reports errors to a handler set on each integrator
+/// (CVodeSetErrHandlerFn, ERKStepSetErrHandlerFn, both removed in 7); 7 to the handlers of the
+/// context (route_errors()). Only the 6 branch is compiled and tested here (SUNDIALS 6.4).
 namespace geo::sundials {
+
+/// A new context for the calls of one thread, without a communicator (SUNDIALS 6 takes a void*
+/// NULL, 7 SUN_COMM_NULL). 0 on success, with the context in *ctx.
+int create_context(SUNContext* ctx);
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+/// SUNDIALS 7: the context's errors go to `handler` with `user_data` only, in place of the
+/// default handler, which prints them; the logger's warnings (CV_WARNING, ARK_WARNING: nothing
+/// ends on one) go to /dev/null rather than to standard output. Library code prints nothing.
+/// 0 on success.
+int route_errors(SUNContext ctx, SUNErrHandlerFn handler, void* user_data);
+#endif
 
 // Owners of the SUNDIALS objects: each is released exactly once, whatever path leaves.
 struct ContextFree {

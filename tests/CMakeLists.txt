@@ -3,14 +3,19 @@
 file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
 list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_batch.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_reference.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_failures.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_export.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/test_conformance.cc)
 add_executable(geo_tests ${GEO_TEST_SOURCES})
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
+target_compile_options(geo_tests PRIVATE ${GEO_WARNINGS})
 include(GoogleTest)
 gtest_discover_tests(geo_tests)
-
-# The product's warning flags on the tests of the kernels (Pinocchio's headers are system headers).
-set_source_files_properties(test_inertial_kernels.cc PROPERTIES COMPILE_OPTIONS "${GEO_WARNINGS}")
+# test_reference.cc reads the shipped configs next to robots/ (GEO_ROBOTS_DIR, no longer a
+# definition of geo_core's): the path on that one file only, so the other compile lines hold none.
+set_source_files_properties(test_reference.cc PROPERTIES
+  COMPILE_DEFINITIONS "GEO_ROBOTS_DIR=\"${PROJECT_SOURCE_DIR}/robots\"")
 
 # The counting global allocator (allocation_counter.h): program-wide, so it is linked only into
 # the binaries that count, never into geo_tests.
@@ -21,6 +26,7 @@ target_compile_options(geo_allocation_counter PRIVATE ${GEO_WARNINGS})
 add_executable(geo_alloc_tests test_allocation.cc)
 target_link_libraries(geo_alloc_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
   GTest::gtest_main)
+target_compile_options(geo_alloc_tests PRIVATE ${GEO_WARNINGS})
 gtest_discover_tests(geo_alloc_tests)
 
 # The conformance suite (conformance.h): every robot × metric the product ships, one line each in
@@ -33,14 +39,31 @@ target_compile_options(geo_conformance_tests PRIVATE ${GEO_WARNINGS})
 gtest_discover_tests(geo_conformance_tests)
 
 # The command line, run as a user would: exit codes, messages, files written or not.
-add_executable(geo_cli_tests test_cli.cc test_cli_batch.cc)
+add_executable(geo_cli_tests test_cli.cc test_cli_batch.cc test_cli_reference.cc
+  test_cli_failures.cc test_cli_export.cc)
 target_link_libraries(geo_cli_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(geo_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(geo_cli_tests PRIVATE ${GEO_WARNINGS})
 target_compile_definitions(geo_cli_tests PRIVATE
-  GEODESIC_BIN="$<TARGET_FILE:geodesic>" SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  GEODESIC_BIN="$<TARGET_FILE:geodesic>" SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(geo_cli_tests geodesic)
 # The batch over MPI ranks, where mpirun is installed (OpenMPI, docs/batch.md).
 if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(geo_cli_tests PRIVATE GEO_TEST_MPIRUN="${MPIEXEC_EXECUTABLE}")
 endif()
 gtest_discover_tests(geo_cli_tests)
+
+# The library as another project uses it (tests/consumer: the paper's arm, a shooting solve
+# checked against the closed form): from the installed package (`cmake --install` into
+# consumer/find_package/prefix under this build, then find_package(geodesic)), and through
+# add_subdirectory (which compiles the library a second time; only the consumer is built).
+string(REPLACE ";" ":" GEO_CONSUMER_PREFIX_PATH "${CMAKE_PREFIX_PATH}")
+foreach(mode find_package add_subdirectory)
+  add_test(NAME consumer_${mode}
+           COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DWORK=${PROJECT_BINARY_DIR}/consumer/${mode}
+                   -DSOURCE=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
+                   -DPREFIX_PATH=${GEO_CONSUMER_PREFIX_PATH} -DCXX=${CMAKE_CXX_COMPILER}
+                   -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+  set_tests_properties(consumer_${mode} PROPERTIES LABELS consumer TIMEOUT 3000)
+endforeach()

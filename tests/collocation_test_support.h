@@ -116,7 +116,7 @@ inline void expect_iteration_cap(const BvpResult& r) {
 /// A solve past max_time_s says so: Ipopt's CPU-time cap or the wall-time stop of the iteration
 /// callback.
 inline void expect_time_limit(const BvpResult& r) {
-  EXPECT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
+  EXPECT_EQ(r.status, SolveStatus::kTimeLimit) << r.message;
   const bool named = r.message.find("Maximum_CpuTime_Exceeded") != std::string::npos ||
                      r.message.find("max_time_s") != std::string::npos;
   EXPECT_TRUE(named) << r.message;

@@ -388,7 +388,8 @@ TEST(ArkodeShooting, PaperCaseMatchesClosedFormWithFewerEvaluationsThanRk4) {
     BvpResult r;
     const double error = paper_shooting_error(c.options, &r);
     ShootingOptions o;
-    o.tol = 1e-10;  // the benchmarks' tol
+    o.tol = 1e-10;             // the benchmarks' tol
+    o.error_estimate = false;  // the solve's own evaluations (eq T19's estimate adds two shots)
     Shooting shooting(o, std::make_unique<Arkode>(c.options));
     const BvpResult timed = shooting.solve(BvpProblem{&paper.metric, q_start, q_goal, {}});
     ASSERT_EQ(timed.status, SolveStatus::kConverged) << timed.message;
@@ -479,7 +480,9 @@ TEST(ArkodeFailure, RightHandSideFailuresNameTheFlag) {
       Arkode arkode(o);
       Eigen::VectorXd y;
       const IntegrationResult r = check_rhs_failure(arkode, c, y);
-      if (c.t_fail > 0.0) EXPECT_LE(std::abs(y[0] - std::exp(-r.t_reached)), 1e-7);
+      if (c.t_fail > 0.0) {
+        EXPECT_LE(std::abs(y[0] - std::exp(-r.t_reached)), 1e-7);
+      }
     }
   }
 }

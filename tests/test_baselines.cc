@@ -97,7 +97,7 @@ TEST(Baselines, BranchOfAnIkSolutionIsFound) {
   }
   // A configuration with the arm's plane turned away from its tip (θ2 past π/2: reaching over
   // the shoulder) is on a shoulder=back branch, whose IK reproduces it up to whole turns.
-  for (const Eigen::Vector3d q :
+  for (const Eigen::Vector3d& q :
        {Eigen::Vector3d(0.2, 2.5, 0.8), Eigen::Vector3d(-1.0, 2.0, -0.7)}) {
     const auto branch = ik_branch_of(c.robot, q, &why);
     ASSERT_TRUE(branch) << why;

@@ -90,8 +90,9 @@ class Sandbox {
   CliRun run(const std::vector<std::string>& args) const {
     const fs::path out = io_ / "stdout", err = io_ / "stderr";
     std::string command = shell_quote(GEODESIC_BIN);
-    for (const std::string& a : args) command += " " + shell_quote(a);
-    command += " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+    for (const std::string& a : args) command.append(" ").append(shell_quote(a));
+    command.append(" >").append(shell_quote(out.string()));
+    command.append(" 2>").append(shell_quote(err.string()));
     const int status = std::system(command.c_str());
     CliRun r;
     if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
@@ -571,8 +572,8 @@ const BadInput kBadInputs[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Cli, RejectsInvalidInput, ::testing::ValuesIn(kBadInputs),
-                         [](const ::testing::TestParamInfo<BadInput>& info) {
-                           return info.param.name;
+                         [](const ::testing::TestParamInfo<BadInput>& test) {
+                           return test.param.name;
                          });
 
 TEST(CliRun, EndlessOrOversizedConfigIsRefused) {

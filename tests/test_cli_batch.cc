@@ -58,9 +58,9 @@ class Box {
   /// `prefix` goes before the binary (mpirun ...).
   CliResult run(const std::vector<std::string>& args, const std::string& prefix = "") const {
     std::string command = prefix + shell_quote(GEODESIC_BIN);
-    for (const std::string& a : args) command += " " + shell_quote(a);
-    command += " >" + shell_quote((dir_ / "stdout").string()) + " 2>" +
-               shell_quote((dir_ / "stderr").string());
+    for (const std::string& a : args) command.append(" ").append(shell_quote(a));
+    command.append(" >").append(shell_quote((dir_ / "stdout").string()));
+    command.append(" 2>").append(shell_quote((dir_ / "stderr").string()));
     const int status = std::system(command.c_str());
     CliResult r;
     if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
@@ -220,7 +220,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadBatch{"jobs_huge", [](json&) {}, "--jobs: at most 256", {"--jobs", "100000"}},
         BadBatch{"unknown_field", [](json& c) { c["problems"]["random"]["sead"] = 1; },
                  "problems.random.sead: unknown field"}),
-    [](const ::testing::TestParamInfo<BadBatch>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<BadBatch>& test) { return test.param.name; });
 
 TEST(CliBatch, WritesOneLinePerProblemAndRunAndClassifiesEveryPair) {
   Box box;

@@ -56,7 +56,8 @@ BvpResult solve_paper(const PaperCase& c, const CollocationOptions& o,
 double nodal_error(const PaperCase& c, int nodes, CollocationScheme scheme) {
   const StraightLine line{c};
   CollocationOptions o = collocation_options(nodes, scheme);
-  o.tol = 1e-13;  // well below the discretisation errors measured
+  o.tol = 1e-13;             // well below the discretisation errors measured
+  o.error_estimate = false;  // the grid's own error, unrefined (docs/theory.md eq T20)
   const BvpResult r = solve_paper(c, o, uniform_times(nodes));
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
   double worst = 0.0;
@@ -146,7 +147,7 @@ TEST_P(Transcription, HessianMatchesSecondDifferencesOfTheLagrangian) {
 INSTANTIATE_TEST_SUITE_P(Schemes, Transcription,
                          ::testing::Values(CollocationScheme::kHermiteSimpson,
                                            CollocationScheme::kTrapezoidal),
-                         [](const auto& info) { return tests::scheme_name(info.param); });
+                         [](const auto& test) { return tests::scheme_name(test.param); });
 
 // ---------------------------------------------------------------------------------------------
 // The paper's geodesic
@@ -248,7 +249,10 @@ TEST(PaperCollocation, ReportsEveryIteration) {
   const StraightLine line{c};
   std::vector<int> iterations;
   std::vector<double> violations;
-  Collocation solver{CollocationOptions{}};
+  // One grid: each grid of a mesh refinement numbers its iterations from 0 again.
+  CollocationOptions one_grid;
+  one_grid.error_estimate = false;
+  Collocation solver{one_grid};
   BvpProblem problem{&c.metric, line.q(0.0), line.q(1.0), {}};
   problem.on_iteration = [&](int i, double violation) {
     iterations.push_back(i);
@@ -299,7 +303,7 @@ TEST(CollocationLimits, LimitCuttingTheGeodesicIsInfeasible) {
   problem.upper = Eigen::Vector3d(3.0, 3.0, cap);
   const BvpResult r =
       Collocation(collocation_options(20, CollocationScheme::kHermiteSimpson)).solve(problem);
-  EXPECT_EQ(r.status, SolveStatus::kStalled) << r.message;
+  EXPECT_EQ(r.status, SolveStatus::kInfeasible) << r.message;
   EXPECT_NE(r.message.find("Infeasible_Problem_Detected"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("joint limits"), std::string::npos) << r.message;
   ASSERT_EQ(r.trajectory.q.rows(), 20);  // sampled at the nodes

@@ -40,7 +40,9 @@ TEST(HomotopyMetric, SprayIsTheChristoffelRouteOfItsTensorAndTheTangentIsExact) 
         // G⁻¹ (G a_G): round-off of order κ(G) ε (rcond >= 1e-6 here).
         EXPECT_LT((a - a_base).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, a_base.norm()));
       }
-      if (s == 0.0) EXPECT_EQ(a.norm(), 0.0);
+      if (s == 0.0) {
+        EXPECT_EQ(a.norm(), 0.0);
+      }
       // The tangent along (δq, δv) = unit directions against central differences of a.
       Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(3, 6), dv = Eigen::MatrixXd::Zero(3, 6), da(3, 6);
       dq.leftCols(3).setIdentity();
@@ -107,6 +109,32 @@ TEST(Continuation, BadOptionsNameTheirField) {
   EXPECT_EQ(error_path(long_motion(
                 {{"type", "continuation"}, {"inner", {{"type", "shooting"}, {"segmnets", 2}}}})),
             "runs[0].bvp.inner.segmnets");
+}
+
+}  // namespace
+}  // namespace geo
+
+namespace geo {
+namespace {
+
+TEST(ContinuationConfig, TheRecordedConfigRunsAgainAsRecorded) {
+  // The default inner strategy is recorded under `inner`, not among continuation's own keys
+  // (once, "type": "shooting" and shooting's min_step overwrote them, and the recorded config
+  // was refused).
+  const nlohmann::json config = {{"name", "t"},
+                                 {"samples", 11},
+                                 {"robot", {{"model", "paper_mobile_3r"}, {"d", 0.0}, {"h", 0.0}}},
+                                 {"metric", {{"type", "arc_length"}}},
+                                 {"start", {{"joints", {0.2, 0.6, 1.1}}}},
+                                 {"goal", {{"joints", {0.5, 0.3, 1.4}}}},
+                                 {"runs", {{{"label", "c"}, {"bvp", {{"type", "continuation"}}}}}}};
+  Experiment first = load_experiment(config);
+  const nlohmann::json& bvp = first.config["runs"][0]["bvp"];
+  EXPECT_EQ(bvp["type"], "continuation");
+  EXPECT_EQ(bvp["min_step"], 1e-3);
+  EXPECT_EQ(bvp["inner"]["type"], "shooting");
+  Experiment again = load_experiment(first.config);
+  EXPECT_EQ(again.config, first.config);
 }
 
 }  // namespace

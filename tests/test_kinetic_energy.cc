@@ -286,7 +286,7 @@ TEST(KineticEnergyMetric, SingularOnlyWhereElbowAndEndEffectorAreOnTheWaistAxis)
     return accel;
   };
   // Arm straight up or down, stretched or folded: c2 = c23 = 0.
-  for (const Eigen::Vector3d q :
+  for (const Eigen::Vector3d& q :
        {Eigen::Vector3d(0.3, pi / 2, 0.0), Eigen::Vector3d(0.3, pi / 2, pi),
         Eigen::Vector3d(-1.0, -pi / 2, 0.0)}) {
     EXPECT_FALSE(regular(q)) << q.transpose();

@@ -111,7 +111,8 @@ TEST(MultipleShooting, NewtonConvergesQuadratically) {
       ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
       e.push_back(std::max(r.boundary_error, r.statistics.at("max_continuity_defect")));
       boundary.push_back(r.boundary_error);
-      record("S" + std::to_string(S) + "_e" + std::to_string(k), e.back());
+      record(std::string("S").append(std::to_string(S)).append("_e").append(std::to_string(k)),
+             e.back());
     }
     // The callback sees the boundary error of each iterate: those of the capped runs.
     EXPECT_EQ(seen, boundary);
@@ -120,7 +121,9 @@ TEST(MultipleShooting, NewtonConvergesQuadratically) {
       EXPECT_LT(e[k + 1], e[k]);
       // e_{k+1} <= C e_k² while above round-off; observed C <= 2.8 (the first step from the
       // joint line, S = 8), 0.2 to 0.7 afterwards.
-      if (e[k] > 1e-10) EXPECT_LE(e[k + 1], 5.0 * e[k] * e[k]) << "k = " << k;
+      if (e[k] > 1e-10) {
+        EXPECT_LE(e[k + 1], 5.0 * e[k] * e[k]) << "k = " << k;
+      }
       if (k + 2 < e.size() && e[k + 1] > 1e-10) {
         EXPECT_LT(e[k + 2] / e[k + 1], 0.1 * e[k + 1] / e[k]) << "k = " << k;
       }

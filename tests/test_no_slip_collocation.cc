@@ -226,7 +226,7 @@ TEST_P(NoSlipTranscriptionTest, HessianMatchesSecondDifferencesOfTheLagrangian) 
 INSTANTIATE_TEST_SUITE_P(Schemes, NoSlipTranscriptionTest,
                          ::testing::Values(CollocationScheme::kHermiteSimpson,
                                            CollocationScheme::kTrapezoidal),
-                         [](const auto& info) { return tests::scheme_name(info.param); });
+                         [](const auto& test) { return tests::scheme_name(test.param); });
 
 // ---------------------------------------------------------------------------------------------
 // Closed forms of the bare platform, G = diag(m, m, I)
@@ -276,9 +276,9 @@ INSTANTIATE_TEST_SUITE_P(SchemesAndHeadings, BarePlatform,
                          ::testing::Combine(::testing::Values(CollocationScheme::kHermiteSimpson,
                                                               CollocationScheme::kTrapezoidal),
                                             ::testing::Values(0.0, std::numbers::pi / 2)),
-                         [](const auto& info) {
-                           return tests::scheme_name(std::get<0>(info.param)) +
-                                  (std::get<1>(info.param) == 0.0 ? "_AlongX" : "_PaperHeading");
+                         [](const auto& test) {
+                           return tests::scheme_name(std::get<0>(test.param)) +
+                                  (std::get<1>(test.param) == 0.0 ? "_AlongX" : "_PaperHeading");
                          });
 
 // ---------------------------------------------------------------------------------------------
