@@ -714,36 +714,41 @@ class NewtonShooting {
   /// samples (of the unknowns when there are none), times 2ᵖ/(2ᵖ − 1). Negative, with `why`,
   /// when it cannot be taken.
   double error_estimate(Integrator& halved, std::string& why) {
-    ShootingSystem fine(problem_, halved, S_, options_.jacobian);
+    // The curves are compared at the run's samples when there are enough of them to see the
+    // interior (both ends are pinned by the boundary conditions), else at kCheckSamples times.
+    constexpr size_t kCheckSamples = 21;
+    const bool own_samples =
+        !result_.trajectory.empty() && problem_.t_samples.size() >= kCheckSamples;
+    BvpProblem check = problem_;
+    if (!own_samples) {
+      check.t_samples.resize(kCheckSamples);
+      for (size_t i = 0; i < kCheckSamples; ++i)
+        check.t_samples[i] = static_cast<double>(i) / static_cast<double>(kCheckSamples - 1);
+    }
+    ShootingSystem coarse(check, integrator_, S_, options_.jacobian);
+    ShootingSystem fine(check, halved, S_, options_.jacobian);
+    coarse.set_deadline(deadline_);
     fine.set_deadline(deadline_);
     Eigen::VectorXd R(N_), dz(N_);
-    const auto counted = [&](double value) {
-      system_.rhs_evaluations += fine.rhs_evaluations;
-      return value;
+    const auto failed = [&](const ShootingSystem& by) {
+      why = by.message;
+      estimate_timed_out_ = by.timed_out();
+      system_.rhs_evaluations += coarse.rhs_evaluations + fine.rhs_evaluations;
+      return -1.0;
     };
-    if (!fine.evaluate(z_, R, false)) {
-      why = fine.message;
-      estimate_timed_out_ = fine.timed_out();
-      return counted(-1.0);
-    }
+    if (!fine.evaluate(z_, R, false)) return failed(fine);
     if (!(system_.newton_step(R, dz, kSingularJacobianRcond) > kSingularJacobianRcond)) {
       why = "the Newton matrix is singular";
-      return counted(-1.0);
+      return failed(fine);
     }
-    double difference = 0.0;
-    if (!result_.trajectory.empty()) {
-      Trajectory fine_samples;
-      if (!fine.sample(z_ + dz, fine_samples)) {
-        why = fine.message;
-        estimate_timed_out_ = fine.timed_out();
-        return counted(-1.0);
-      }
-      difference = (result_.trajectory.q - fine_samples.q).cwiseAbs().maxCoeff();
-    } else {
-      difference = dz.cwiseAbs().maxCoeff();  // the unknowns: q̇(0) and the node states
-    }
+    Trajectory coarse_samples, fine_samples;
+    if (!own_samples && !coarse.sample(z_, coarse_samples)) return failed(coarse);
+    if (!fine.sample(z_ + dz, fine_samples)) return failed(fine);
+    system_.rhs_evaluations += coarse.rhs_evaluations + fine.rhs_evaluations;
+    const Trajectory& ours = own_samples ? result_.trajectory : coarse_samples;
+    const double difference = (ours.q - fine_samples.q).cwiseAbs().maxCoeff();
     const double two_p = std::ldexp(1.0, std::max(1, halved.order()));
-    return counted(difference * two_p / (two_p - 1.0));
+    return difference * two_p / (two_p - 1.0);
   }
 
   const BvpProblem& problem_;

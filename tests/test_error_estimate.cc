@@ -86,6 +86,10 @@ TEST(ShootingErrorEstimate, AConvergedButCoarseShotIsInaccurate) {
   EXPECT_EQ(checked["status"], "inaccurate") << checked["message"];
   EXPECT_NE(checked["message"].get<std::string>().find("path_tol"), std::string::npos);
   EXPECT_GT(estimate(checked), 1e-6);
+  // With only the two pinned end samples the estimate compares the curves inside all the same.
+  const json two_samples = solve(arm_config(kStart, kGoal, bvp, rk4, 2));
+  EXPECT_EQ(two_samples["status"], "inaccurate") << two_samples["message"];
+  EXPECT_NEAR(estimate(two_samples), estimate(checked), 0.2 * estimate(checked));
   // Multiple shooting is checked the same way.
   json segments = bvp;
   segments["segments"] = 4;
