@@ -20,7 +20,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import warnings
 
 import numpy as np
 import scipy
@@ -113,25 +112,6 @@ def make_problems(batch, seed, t):
 
 # ---------------------------------------------------------------- running the solvers
 
-def timed(solve, q0, q1, t, repeat, budget_s=1.5):
-    """Median wall time of up to `repeat` solves (fewer once `budget_s` is spent; at least 1);
-    the last solve's result."""
-    times = []
-    ok, q, info = False, None, {}
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                ok, q, info = solve(q0, q1, t)
-        except Exception as e:  # a peer's failure is recorded, not fatal
-            ok, q, info = False, None, {"message": f"{type(e).__name__}: {e}"}
-        times.append(time.perf_counter() - t0)
-        if q is None or sum(times) > budget_s:
-            break
-    return ok, q, info, times
-
-
 def run_scipy(problems, t, repeat):
     solvers = {"scipy-dop853-shooting": peers_scipy.shooting,
                "scipy-solve_bvp": peers_scipy.collocation}
@@ -141,7 +121,7 @@ def run_scipy(problems, t, repeat):
         for prob in problems:
             q0, q1 = np.array(prob["q_start"]), np.array(prob["q_goal"])
             r = repeat if prob["name"] == "paper_3r" else max(1, repeat - 2)
-            ok, q, info, times = timed(solve, q0, q1, t, r)
+            ok, q, info, times = arm.timed(solve, q0, q1, t, r)
             rows.append({"problem": prob["name"], "ok": ok, "runtime_s": float(np.median(times)),
                          "runtime_samples_s": times, "info": info,
                          "q": None if q is None else np.asarray(q).tolist()})

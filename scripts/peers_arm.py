@@ -11,6 +11,7 @@ scripts/peers_geomstats.py (the .venv's numpy), so it needs numpy only.
 
 import math
 import time
+import warnings
 
 import numpy as np
 
@@ -233,3 +234,22 @@ def closed_form(q_start, q_goal, t):
         prev = out[i, 0]
     start_miss = float(np.max(np.abs(out[0] - np.asarray(q_start))))
     return out, max(start_miss, float(np.max(np.abs(out[-1] - np.asarray(q_goal)))))
+
+
+def timed(solve, q0, q1, t, repeat, budget_s=1.5):
+    """Median wall time of up to `repeat` solves (fewer once `budget_s` is spent; at least 1);
+    the last solve's result."""
+    times = []
+    ok, q, info = False, None, {}
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ok, q, info = solve(q0, q1, t)
+        except Exception as e:  # a peer's failure is recorded, not fatal
+            ok, q, info = False, None, {"message": f"{type(e).__name__}: {e}"}
+        times.append(time.perf_counter() - t0)
+        if q is None or sum(times) > budget_s:
+            break
+    return ok, q, info, times

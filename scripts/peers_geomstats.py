@@ -21,7 +21,6 @@ import logging
 import os
 import sys
 import time
-import warnings
 
 os.environ.setdefault("GEOMSTATS_BACKEND", "numpy")
 logging.disable(logging.INFO)
@@ -144,18 +143,7 @@ def run(problems, t, repeat, solvers=None, budget_s=1.5):
         for prob in problems:
             q0, q1 = np.array(prob["q_start"]), np.array(prob["q_goal"])
             r = repeat if prob["name"] == "paper_3r" else max(1, repeat - 2)
-            times, q, ok, info = [], None, False, {}
-            for _ in range(r):
-                t0 = time.perf_counter()
-                try:
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore")
-                        ok, q, info = solve(q0, q1, t)
-                except Exception as e:  # a peer's failure is recorded, not fatal
-                    ok, q, info = False, None, {"message": f"{type(e).__name__}: {e}"}
-                times.append(time.perf_counter() - t0)
-                if q is None or sum(times) > budget_s:
-                    break
+            ok, q, info, times = arm.timed(solve, q0, q1, t, r, budget_s)
             rows.append({"problem": prob["name"], "ok": ok, "runtime_s": float(np.median(times)),
                          "runtime_samples_s": times, "info": info,
                          "q": None if q is None else np.asarray(q).tolist()})

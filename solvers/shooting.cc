@@ -725,15 +725,23 @@ class NewtonShooting {
       for (size_t i = 0; i < kCheckSamples; ++i)
         check.t_samples[i] = static_cast<double>(i) / static_cast<double>(kCheckSamples - 1);
     }
-    ShootingSystem coarse(check, integrator_, S_, options_.jacobian);
     ShootingSystem fine(check, halved, S_, options_.jacobian);
-    coarse.set_deadline(deadline_);
     fine.set_deadline(deadline_);
+    // The run's own curve at the check times, when its samples are not them.
+    std::optional<ShootingSystem> coarse;
+    if (!own_samples) {
+      coarse.emplace(check, integrator_, S_, options_.jacobian);
+      coarse->set_deadline(deadline_);
+    }
     Eigen::VectorXd R(N_), dz(N_);
+    // Their integrations count towards the solve's.
+    const auto count = [&] {
+      system_.rhs_evaluations += fine.rhs_evaluations + (coarse ? coarse->rhs_evaluations : 0);
+    };
     const auto failed = [&](const ShootingSystem& by) {
       why = by.message;
       estimate_timed_out_ = by.timed_out();
-      system_.rhs_evaluations += coarse.rhs_evaluations + fine.rhs_evaluations;
+      count();
       return -1.0;
     };
     if (!fine.evaluate(z_, R, false)) return failed(fine);
@@ -742,9 +750,9 @@ class NewtonShooting {
       return failed(fine);
     }
     Trajectory coarse_samples, fine_samples;
-    if (!own_samples && !coarse.sample(z_, coarse_samples)) return failed(coarse);
+    if (coarse && !coarse->sample(z_, coarse_samples)) return failed(*coarse);
     if (!fine.sample(z_ + dz, fine_samples)) return failed(fine);
-    system_.rhs_evaluations += coarse.rhs_evaluations + fine.rhs_evaluations;
+    count();
     const Trajectory& ours = own_samples ? result_.trajectory : coarse_samples;
     const double difference = (ours.q - fine_samples.q).cwiseAbs().maxCoeff();
     const double two_p = std::ldexp(1.0, std::max(1, halved.order()));
