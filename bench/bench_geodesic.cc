@@ -262,10 +262,8 @@ void BM_Bvp(benchmark::State& state, Case* c) {
   // Not "iterations": Google Benchmark's JSON has a field of that name (its loop count).
   state.counters["solver_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
-  if (const auto steps = result.statistics.find("integrator_steps");
-      steps != result.statistics.end()) {
-    state.counters["integrator_steps"] = steps->second;
-  }
+  if (const auto& shooting = result.statistics.shooting)
+    state.counters["integrator_steps"] = static_cast<double>(shooting->integrator_steps);
   state.counters["boundary_error"] = result.boundary_error;
   const auto [name, error] = c->accuracy();
   state.counters[name] = error;

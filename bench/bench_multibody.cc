@@ -590,14 +590,14 @@ void BM_MbBvp(benchmark::State& state, BvpCase* c) {
   state.counters["converged"] = result.status == geo::SolveStatus::kConverged ? 1.0 : 0.0;
   state.counters["solver_iterations"] = result.iterations;
   state.counters["rhs_evaluations"] = static_cast<double>(result.rhs_evaluations);
-  if (const auto steps = result.statistics.find("integrator_steps");
-      steps != result.statistics.end()) {
-    state.counters["integrator_steps"] = steps->second;
-  }
-  if (const auto jac = result.statistics.find("jacobian_evaluations");
-      jac != result.statistics.end() && jac->second > 0) {
-    state.counters["jacobian_evaluations"] = jac->second;
-  }
+  const geo::BvpStatistics& statistics = result.statistics;
+  if (statistics.shooting)
+    state.counters["integrator_steps"] = static_cast<double>(statistics.shooting->integrator_steps);
+  // The integrator's Jacobians (CVODE BDF), or Ipopt's.
+  const long jacobians = statistics.shooting      ? statistics.shooting->jacobian_evaluations
+                         : statistics.collocation ? statistics.collocation->jacobian_evaluations
+                                                  : 0;
+  if (jacobians > 0) state.counters["jacobian_evaluations"] = static_cast<double>(jacobians);
   state.counters["boundary_error"] = result.boundary_error;
   for (const auto& [name, value] : c->counters) state.counters[name] = value;
 }

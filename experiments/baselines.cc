@@ -1,7 +1,6 @@
 #include "experiments/baselines.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -225,7 +224,7 @@ CartesianLineResult task_line(const RobotModel& robot, const Metric& metric, boo
 }
 
 BvpResult Baseline::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   BvpResult result;
   const int n = robot_.dof();
   if (problem.q_start.size() != n || problem.q_goal.size() != n) {
@@ -246,8 +245,7 @@ BvpResult Baseline::solve(const BvpProblem& problem) {
       result.status = line.failure;
       result.message = line.message;
       result.boundary_error = std::numeric_limits<double>::infinity();
-      result.solve_time_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      result.solve_time_s = clock.elapsed_s();
       return result;
     }
     result.trajectory = std::move(line.trajectory);
@@ -272,8 +270,7 @@ BvpResult Baseline::solve(const BvpProblem& problem) {
   }
   result.message = msg.str();
   if (problem.t_samples.empty()) result.trajectory = Trajectory{};
-  result.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.solve_time_s = clock.elapsed_s();
   return result;
 }
 

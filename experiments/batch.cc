@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "core/params.h"
+#include "core/stopwatch.h"
 #include "core/version.h"
 #include "experiments/experiment.h"
 #include "experiments/machine.h"
@@ -30,7 +31,6 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
 
 /// FNV-1a, 64 bits, as 16 hex digits: a digest of the config, stable across machines.
 std::string digest_of(const std::string& text) {
@@ -270,9 +270,8 @@ std::string solve_problem(Experiment& ex, const Batch& batch, size_t id,
     line["joint_distance"] = (p.q_goal - p.q_start).cwiseAbs().maxCoeff();
     line["task_distance"] = positions ? json(task_distance) : json(nullptr);
     line["measures"] = full["measures"];
-    if (const auto it = o.bvp.statistics.find("auto_attempt"); it != o.bvp.statistics.end())
-      line["auto_attempt"] = static_cast<int>(it->second);
-    line["statistics"] = o.bvp.statistics;
+    if (o.bvp.statistics.auto_attempt) line["auto_attempt"] = *o.bvp.statistics.auto_attempt;
+    line["statistics"] = statistics_json(o.bvp.statistics);
     if (batch.trajectories && full.contains("trajectory")) line["trajectory"] = full["trajectory"];
     block += line.dump() + "\n";
   }
@@ -456,7 +455,7 @@ json batch_header(const Batch& batch) {
 
 bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& transport,
                BatchProgress* summary, BatchError* error) {
-  const Clock::time_point started = Clock::now();
+  const Stopwatch clock;
   const size_t runs = batch.labels.size();
   const bool root = transport.rank() == 0;
   // Rank 0 opens the file and tells every rank what is done: "!" on an error, else one '0'
@@ -527,7 +526,7 @@ bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& 
 
   bool ok = true;
   int ranks_running = transport.size() - 1;
-  Clock::time_point last_report = started;
+  double last_report_s = 0.0;  // clock's elapsed_s() at the last progress report
   // Rank 0 writes every block, its own and the other ranks', and counts it.
   auto write = [&](const std::string& block) {
     if (ok && !file.write(block, error)) {
@@ -555,12 +554,10 @@ bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& 
           write(block);
         }
       }
-      const Clock::time_point now = Clock::now();
-      progress.elapsed_s = std::chrono::duration<double>(now - started).count();
-      if (options.progress &&
-          std::chrono::duration<double>(now - last_report).count() >= options.progress_interval_s) {
+      progress.elapsed_s = clock.elapsed_s();
+      if (options.progress && progress.elapsed_s - last_report_s >= options.progress_interval_s) {
         options.progress(progress);
-        last_report = now;
+        last_report_s = progress.elapsed_s;
       }
     }
     if (local_done && queue.done() && (!root || ranks_running == 0)) break;
@@ -571,7 +568,7 @@ bool run_batch(const Batch& batch, const BatchOptions& options, BatchTransport& 
     error->message = "batch worker: " + load_error;
     ok = false;
   }
-  progress.elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  progress.elapsed_s = clock.elapsed_s();
   progress.finished = true;
   if (root && options.progress) options.progress(progress);
   if (summary != nullptr) *summary = progress;

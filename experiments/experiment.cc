@@ -374,14 +374,10 @@ std::unique_ptr<BvpSolver> make_paper_split(const Experiment& ex, Params& baseli
   return solver;
 }
 
-/// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
-/// `check_endpoints` false (a batch): what depends on the endpoints is left to set_endpoints(),
-/// and the batch's own `trajectories` says what is stored. `swept`: the run is one value of a
-/// sweep, whose trajectory is not stored by default.
-RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled,
-                  bool check_endpoints, bool swept) {
-  Params run(node, path, &filled);
-  RunSpec spec;
+/// A run's `label`, `repeat`, `trajectory` (not in a batch, whose own `trajectories` says what is
+/// stored; a swept run stores none by default) and its own `metric`, regular at the endpoints.
+void read_run_basics(Params& run, const Experiment& ex, bool check_endpoints, bool swept,
+                     RunSpec& spec) {
   spec.label = run.string("label");
   spec.repeat = run.integer("repeat", 1, 1, kMaxRepeat);
   if (check_endpoints) spec.trajectory = run.boolean("trajectory", !swept);
@@ -393,81 +389,92 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
       require_regular(*spec.metric, metric, ex.q_goal);
     }
   }
-  const bool has_integrator = run.has("integrator");
-  const bool is_baseline = run.has("baseline");
-  // The constraint: no_slip by default on a drive base, for BVP strategies; baselines
-  // interpolate, so they plan under none (their slip is measured).
+}
+
+/// A run's `constraint`: no_slip by default on a drive base, for BVP strategies; baselines
+/// interpolate, so they plan under none (their slip is measured). no_slip needs a drive base and
+/// a metric with a forced acceleration other than the penalty metric.
+void read_constraint(Params& run, const Experiment& ex, bool is_baseline, RunSpec& spec) {
   const DriveBase* drive = ex.robot->drive_base();
   const std::string constraint =
       run.choice("constraint", {"no_slip", "none"}, drive && !is_baseline ? "no_slip" : "none");
   spec.no_slip = constraint == "no_slip";
-  if (spec.no_slip) {
-    const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
-    if (drive == nullptr) {
-      throw ConfigError(run.field("constraint"),
-                        "no_slip needs a robot with a differential-drive base (a mobile model); " +
-                            std::string(ex.robot->name()) + " has none");
-    }
-    if (is_baseline) {
-      throw ConfigError(run.field("constraint"),
-                        "a baseline interpolates and plans under no constraint: give \"none\"");
-    }
-    if (dynamic_cast<const PenaltyMetric*>(&metric) != nullptr) {
-      throw ConfigError(run.field("constraint"),
-                        "the penalty metric equals its base metric on the allowed velocities: "
-                        "plan no_slip with the base metric, or the penalty metric with \"none\"");
-    }
-    if (!metric.has_forced_acceleration()) {
-      throw ConfigError(run.field("constraint"), "metric " + std::string(metric.name()) +
-                                                     " has no forced acceleration, which the "
-                                                     "no-slip flow needs");
-    }
+  if (!spec.no_slip) return;
+  const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
+  if (drive == nullptr) {
+    throw ConfigError(run.field("constraint"),
+                      "no_slip needs a robot with a differential-drive base (a mobile model); " +
+                          std::string(ex.robot->name()) + " has none");
   }
   if (is_baseline) {
-    if (run.has("bvp")) throw ConfigError(path, "give either bvp or baseline, not both");
-    if (has_integrator)
-      throw ConfigError(run.field("integrator"), "a baseline does not use an integrator");
-    Params baseline = run.object("baseline");
-    spec.baseline = baseline.string("kind");
-    if (spec.baseline == "paper_split") {
-      spec.solver = make_paper_split(ex, baseline);
-      baseline.finish();
-      run.finish();
-      return spec;
-    }
-    const std::optional<BaselineKind> kind = BaselineKindFromString(spec.baseline);
-    if (!kind) {
-      throw ConfigError(baseline.field("kind"), "unknown baseline \"" + spec.baseline +
-                                                    "\"; expected \"joint_linear\", \"quintic\", "
-                                                    "\"cartesian_line\", \"pose_line\" or "
-                                                    "\"paper_split\"");
-    }
-    baseline.finish();
-    const RobotModel& robot = *ex.robot;
-    std::unique_ptr<Metric> line_metric;
-    if (*kind == BaselineKind::kCartesianLine) {
-      if (robot.position_dim() != robot.dof()) {
-        throw ConfigError(baseline.field("kind"),
-                          "cartesian_line needs as many joints as position coordinates; " +
-                              std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
-                              " joints and " + std::to_string(robot.position_dim()) +
-                              " coordinates");
-      }
-      line_metric = default_metric("arc_length", robot);
-    } else if (*kind == BaselineKind::kPoseLine) {
-      if (!robot.has_orientation() || robot.dof() != 6) {
-        throw ConfigError(baseline.field("kind"),
-                          "pose_line needs a 6-joint model with frame orientations; " +
-                              std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
-                              " joints" + (robot.has_orientation() ? "" : " and no orientations"));
-      }
-      line_metric = default_metric("pose", robot);
-    }
-    spec.solver = std::make_unique<Baseline>(*kind, robot, std::move(line_metric));
-    run.finish();
-    return spec;
+    throw ConfigError(run.field("constraint"),
+                      "a baseline interpolates and plans under no constraint: give \"none\"");
   }
-  // The integrator defaults to RK4 with its default steps; the filled config records it.
+  if (dynamic_cast<const PenaltyMetric*>(&metric) != nullptr) {
+    throw ConfigError(run.field("constraint"),
+                      "the penalty metric equals its base metric on the allowed velocities: "
+                      "plan no_slip with the base metric, or the penalty metric with \"none\"");
+  }
+  if (!metric.has_forced_acceleration()) {
+    throw ConfigError(run.field("constraint"), "metric " + std::string(metric.name()) +
+                                                   " has no forced acceleration, which the "
+                                                   "no-slip flow needs");
+  }
+}
+
+/// The metric whose straight lines a baseline of `kind` follows (null for the joint-space
+/// baselines): arc length for cartesian_line, the pose metric for pose_line, each on the robots
+/// it can plan.
+std::unique_ptr<Metric> baseline_line_metric(BaselineKind kind, const RobotModel& robot,
+                                             const Params& baseline) {
+  if (kind == BaselineKind::kCartesianLine) {
+    if (robot.position_dim() != robot.dof()) {
+      throw ConfigError(baseline.field("kind"),
+                        "cartesian_line needs as many joints as position coordinates; " +
+                            std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
+                            " joints and " + std::to_string(robot.position_dim()) + " coordinates");
+    }
+    return default_metric("arc_length", robot);
+  }
+  if (kind == BaselineKind::kPoseLine) {
+    if (!robot.has_orientation() || robot.dof() != 6) {
+      throw ConfigError(baseline.field("kind"),
+                        "pose_line needs a 6-joint model with frame orientations; " +
+                            std::string(robot.name()) + " has " + std::to_string(robot.dof()) +
+                            " joints" + (robot.has_orientation() ? "" : " and no orientations"));
+    }
+    return default_metric("pose", robot);
+  }
+  return nullptr;
+}
+
+/// A baseline run (`baseline`, in place of `bvp` and `integrator`): its `kind` and options.
+void build_baseline_run(Params& run, const Experiment& ex, const std::string& path,
+                        bool has_integrator, RunSpec& spec) {
+  if (run.has("bvp")) throw ConfigError(path, "give either bvp or baseline, not both");
+  if (has_integrator)
+    throw ConfigError(run.field("integrator"), "a baseline does not use an integrator");
+  Params baseline = run.object("baseline");
+  spec.baseline = baseline.string("kind");
+  if (spec.baseline == "paper_split") {
+    spec.solver = make_paper_split(ex, baseline);
+    baseline.finish();
+    return;
+  }
+  const std::optional<BaselineKind> kind = BaselineKindFromString(spec.baseline);
+  if (!kind) {
+    throw ConfigError(baseline.field("kind"), "unknown baseline \"" + spec.baseline +
+                                                  "\"; expected \"joint_linear\", \"quintic\", "
+                                                  "\"cartesian_line\", \"pose_line\" or "
+                                                  "\"paper_split\"");
+  }
+  baseline.finish();
+  std::unique_ptr<Metric> line_metric = baseline_line_metric(*kind, *ex.robot, baseline);
+  spec.solver = std::make_unique<Baseline>(*kind, *ex.robot, std::move(line_metric));
+}
+
+/// A run's `integrator`, RK4 with its default steps when absent; the filled config records it.
+std::unique_ptr<Integrator> read_integrator(Params& run, bool has_integrator, json& filled) {
   json default_integrator = {{"type", "rk4"}};
   const json& integrator_node = has_integrator ? run.raw("integrator") : default_integrator;
   json& filled_integrator = filled["integrator"];
@@ -476,28 +483,39 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
       integrator_registry().find(integrator.string("type"), integrator.field("type"));
   std::unique_ptr<Integrator> made = integrator_entry.make(integrator);
   integrator.finish();
+  return made;
+}
 
-  Params bvp = run.object("bvp");
-  if (bvp.has("initial_guess")) {
-    const json& guess = bvp.raw("initial_guess");
-    const std::string field = bvp.field("initial_guess");
-    if (!ex.via.empty() && guess != "joint_line")
-      throw ConfigError(field, "with via points every leg starts from its own joint line");
-    if (guess.is_string()) {
-      spec.guess_kind = bvp.choice("initial_guess", {"joint_line", "task_line"}, "joint_line");
-      if (spec.guess_kind == "task_line" && check_endpoints) {
-        const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
-        spec.guess = task_line_guess(*ex.robot, metric, ex.q_start, ex.q_goal, field);
-      }
-    } else {
-      // A vector: q̇(0), and the joint line elsewhere.
-      spec.guess_velocity = bvp.vector("initial_guess", ex.robot->dof());
-      spec.guess_kind = "vector";
-      spec.guess = velocity_guess(spec.guess_velocity, ex.q_start, ex.q_goal);
+/// `bvp.initial_guess` (present): "joint_line", "task_line" (built here, or by set_endpoints()
+/// in a batch) or a vector q̇(0) with the joint line elsewhere. With via points every leg starts
+/// from its own joint line.
+void read_initial_guess(Params& bvp, const Experiment& ex, bool check_endpoints, RunSpec& spec) {
+  const json& guess = bvp.raw("initial_guess");
+  const std::string field = bvp.field("initial_guess");
+  if (!ex.via.empty() && guess != "joint_line")
+    throw ConfigError(field, "with via points every leg starts from its own joint line");
+  if (guess.is_string()) {
+    spec.guess_kind = bvp.choice("initial_guess", {"joint_line", "task_line"}, "joint_line");
+    if (spec.guess_kind == "task_line" && check_endpoints) {
+      const Metric& metric = spec.metric ? *spec.metric : *ex.metric;
+      spec.guess = task_line_guess(*ex.robot, metric, ex.q_start, ex.q_goal, field);
     }
+    return;
   }
+  spec.guess_velocity = bvp.vector("initial_guess", ex.robot->dof());
+  spec.guess_kind = "vector";
+  spec.guess = velocity_guess(spec.guess_velocity, ex.q_start, ex.q_goal);
+}
+
+/// A BVP run: its integrator and its `bvp` strategy. A strategy that uses no integrator refuses
+/// one given, and the filled config drops the default.
+void build_bvp_run(Params& run, const Experiment& ex, bool has_integrator, bool check_endpoints,
+                   json& filled, RunSpec& spec) {
+  std::unique_ptr<Integrator> integrator = read_integrator(run, has_integrator, filled);
+  Params bvp = run.object("bvp");
+  if (bvp.has("initial_guess")) read_initial_guess(bvp, ex, check_endpoints, spec);
   const auto& bvp_entry = bvp_registry().find(bvp.string("type"), bvp.field("type"));
-  spec.solver = bvp_entry.make(bvp, ex.robot->dof(), std::move(made));
+  spec.solver = bvp_entry.make(bvp, ex.robot->dof(), std::move(integrator));
   bvp.finish();
   if (!spec.solver->uses_integrator()) {
     if (has_integrator) {
@@ -505,6 +523,25 @@ RunSpec build_run(const Experiment& ex, const json& node, const std::string& pat
                         std::string(spec.solver->name()) + " does not use an integrator");
     }
     filled.erase("integrator");
+  }
+}
+
+/// Builds one run from its (expanded) config object, recording it with defaults in `filled`.
+/// `check_endpoints` false (a batch): what depends on the endpoints is left to set_endpoints(),
+/// and the batch's own `trajectories` says what is stored. `swept`: the run is one value of a
+/// sweep, whose trajectory is not stored by default.
+RunSpec build_run(const Experiment& ex, const json& node, const std::string& path, json& filled,
+                  bool check_endpoints, bool swept) {
+  Params run(node, path, &filled);
+  RunSpec spec;
+  read_run_basics(run, ex, check_endpoints, swept, spec);
+  const bool has_integrator = run.has("integrator");
+  const bool is_baseline = run.has("baseline");
+  read_constraint(run, ex, is_baseline, spec);
+  if (is_baseline) {
+    build_baseline_run(run, ex, path, has_integrator, spec);
+  } else {
+    build_bvp_run(run, ex, has_integrator, check_endpoints, filled, spec);
   }
   run.finish();
   return spec;
@@ -624,7 +661,8 @@ bool same_result(const BvpResult& a, const BvpResult& b) {
 /// legs then timed in proportion to their lengths, τ_k = Σ_{j<k} L_j / Σ L_j — the least total
 /// energy of any timing of the same legs, (Σ L_k)², at a speed continuous across the joins —
 /// and solved again (the same deterministic solve) for the samples of the whole plan that fall
-/// in each. The result's counters are the first pass's; its status is the first failing leg's.
+/// in each. The result's counters are the first pass's, its statistics their sum
+/// (BvpStatistics::operator+=); its status is the first failing leg's.
 BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& metric,
                         const BvpProblem& whole, std::vector<LegOutcome>* legs) {
   std::vector<Eigen::VectorXd> points{ex.q_start};
@@ -653,7 +691,7 @@ BvpResult solve_through(const Experiment& ex, BvpSolver& solver, const Metric& m
     out.rhs_evaluations += r.rhs_evaluations;
     out.solve_time_s += r.solve_time_s;
     out.boundary_error = std::max(out.boundary_error, r.boundary_error);
-    for (const auto& [key, value] : r.statistics) out.statistics[key] += value;
+    out.statistics += r.statistics;
     if (r.status != SolveStatus::kConverged || r.trajectory.empty()) {
       out.status = r.status;
       out.message = "leg " + std::to_string(k) + ": " + r.message;
@@ -755,16 +793,14 @@ std::vector<double> sample_times(int samples) {
   return t;
 }
 
-Experiment load_experiment(const json& config, const std::string& base_dir) {
-  return load_experiment(config, base_dir, nullptr);
-}
+namespace {
 
-Experiment load_experiment(const json& config, const std::string& base_dir,
-                           const EndpointReader& read_endpoints) {
-  Experiment ex;
-  Params top(config, "", &ex.config);
+// The steps of load_experiment, in the order it takes them. Each reads its own keys of the
+// config, so a config with several mistakes is refused at the first in this order.
+
+/// `name`, the default result file name (so one plain path component), and `description`.
+void read_header(Params& top, Experiment& ex) {
   ex.name = top.string("name");
-  // The name is the default result file name: keep it one plain path component.
   const bool plain =
       !ex.name.empty() && ex.name.front() != '.' &&
       std::all_of(ex.name.begin(), ex.name.end(), [](char ch) {
@@ -775,7 +811,10 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
         "name", "expected letters, digits, '_', '-' or '.' (not first), got \"" + ex.name + "\"");
   }
   top.string("description", "");
+}
 
+/// `robot` (its files resolved against `base_dir`) and the experiment's `metric` on it.
+void load_robot_and_metric(Params& top, const std::string& base_dir, Experiment& ex) {
   Params robot = top.object("robot");
   const auto& robot_entry = robot_registry().find(robot.string("model"), robot.field("model"));
   ex.robot = robot_entry.make(robot, base_dir);
@@ -783,91 +822,118 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
 
   Params metric = top.object("metric");
   ex.metric = make_metric(metric, *ex.robot);
+}
 
-  const bool check_endpoints = read_endpoints == nullptr;
-  if (read_endpoints) {
-    read_endpoints(ex, top);
-    if (top.has("via")) throw ConfigError("via", "a batch plans point-to-point problems");
-  } else {
-    Params start = top.object("start");
-    ex.q_start = endpoint(start, *ex.robot, ex.robot->neutral());
-    Params goal = top.object("goal");
-    ex.q_goal = endpoint(goal, *ex.robot, ex.q_start);
-    // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
-    // the start. Joint goals are used exactly as given.
-    if (!goal.has("joints")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
-    require_regular(*ex.metric, start, ex.q_start);
-    require_regular(*ex.metric, goal, ex.q_goal);
-    require_within_limits(*ex.robot, start, ex.q_start);
-    require_within_limits(*ex.robot, goal, ex.q_goal);
-  }
-  ex.no_geodesic_policy = top.choice("on_no_geodesic", {"skip", "solve"}, "skip");
-  if (top.has("via")) {
-    const std::string join = top.choice("join", {"C0", "C1"}, "C0");
-    if (join == "C1") {
-      throw ConfigError(
-          "join",
-          "C1 joins of geodesic legs are over-determined: a geodesic leg is fixed by its two end "
-          "points, so a continuous velocity at a via point adds n conditions with at most one "
-          "free unknown (the time of passage); no strategy can join geodesic legs C1 unless the "
-          "via point lies on the geodesic through its neighbours (docs/theory.md §10). Use C0");
-    }
-    std::vector<Params> points = top.objects("via", 100);
-    Eigen::VectorXd previous = ex.q_start;
-    for (size_t i = 0; i < points.size(); ++i) {
-      Params& point = points[i];
-      const bool ik = !point.has("joints");
-      Eigen::VectorXd q = endpoint(point, *ex.robot, previous);
-      if (ik) q = ex.robot->nearest_equivalent(q, previous);
-      require_regular(*ex.metric, point, q);
-      require_within_limits(*ex.robot, point, q);
-      if ((q - previous).cwiseAbs().maxCoeff() < 1e-9) {
-        throw ConfigError(point.path(), i == 0 ? "repeats the start point"
-                                               : "repeats via[" + std::to_string(i - 1) + "]");
-      }
-      ex.via.push_back(q);
-      previous = q;
-    }
-    if ((ex.q_goal - previous).cwiseAbs().maxCoeff() < 1e-9)
-      throw ConfigError(points.back().path(), "repeats the goal");
-  }
-  if (top.has("measure_metrics")) {
-    const json& list = top.raw("measure_metrics");
-    if (!list.is_array())
-      throw ConfigError(
-          "measure_metrics",
-          std::string("expected an array of metric objects, got ") + list.type_name());
-    json& filled_list = ex.config["measure_metrics"] = json::array();
-    std::set<std::string> types;
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string path = "measure_metrics[" + std::to_string(i) + "]";
-      json& filled = filled_list.emplace_back(json::object());
-      Params m(list[i], path, &filled);
-      const std::string type = m.string("type");
-      if (!types.insert(type).second)
-        throw ConfigError(m.field("type"), "duplicate metric \"" + type + "\"");
-      ex.measure_metrics.push_back(make_metric(m, *ex.robot));
-    }
-  }
-  ex.samples = top.integer("samples", ex.samples, 2, kMaxSamples);
-  if (top.has("timing")) {
-    Params timing = top.object("timing");
-    ex.timing = read_timing(timing, *ex.robot);
-    // Recorded as used: the limits resolved (null for none), the model's defaults included.
-    json& filled = ex.config["timing"] = json::object();
-    if (ex.timing.duration > 0.0) {
-      filled["duration"] = ex.timing.duration;
-    } else {
-      for (const auto& [key, limits] :
-           {std::pair{"max_velocity", &ex.timing.max_velocity},
-            std::pair{"max_acceleration", &ex.timing.max_acceleration}}) {
-        json& list = filled[key] = json::array();
-        for (Eigen::Index j = 0; j < limits->size(); ++j)
-          list.push_back(finite_or_null((*limits)[j]));
-      }
-    }
-  }
+/// `start` and `goal`, resolved to joints: both regular points of the metric, within the joint
+/// limits.
+void load_start_and_goal(Params& top, Experiment& ex) {
+  Params start = top.object("start");
+  ex.q_start = endpoint(start, *ex.robot, ex.robot->neutral());
+  Params goal = top.object("goal");
+  ex.q_goal = endpoint(goal, *ex.robot, ex.q_start);
+  // An IK goal is the same pose for every 2π shift of its revolute angles: take the one nearest
+  // the start. Joint goals are used exactly as given.
+  if (!goal.has("joints")) ex.q_goal = ex.robot->nearest_equivalent(ex.q_goal, ex.q_start);
+  require_regular(*ex.metric, start, ex.q_start);
+  require_regular(*ex.metric, goal, ex.q_goal);
+  require_within_limits(*ex.robot, start, ex.q_start);
+  require_within_limits(*ex.robot, goal, ex.q_goal);
+}
 
+/// A batch's endpoints, from `read_endpoints` in place of start and goal; a batch plans
+/// point-to-point problems, so `via` is refused.
+void load_batch_endpoints(Params& top, const EndpointReader& read_endpoints, Experiment& ex) {
+  read_endpoints(ex, top);
+  if (top.has("via")) throw ConfigError("via", "a batch plans point-to-point problems");
+}
+
+/// `via` (present): the points between start and goal, joined C0, each resolved like an
+/// endpoint from the previous one, regular, within the limits and apart from its neighbours.
+void load_via_points(Params& top, Experiment& ex) {
+  const std::string join = top.choice("join", {"C0", "C1"}, "C0");
+  if (join == "C1") {
+    throw ConfigError(
+        "join",
+        "C1 joins of geodesic legs are over-determined: a geodesic leg is fixed by its two end "
+        "points, so a continuous velocity at a via point adds n conditions with at most one "
+        "free unknown (the time of passage); no strategy can join geodesic legs C1 unless the "
+        "via point lies on the geodesic through its neighbours (docs/theory.md §10). Use C0");
+  }
+  std::vector<Params> points = top.objects("via", 100);
+  Eigen::VectorXd previous = ex.q_start;
+  for (size_t i = 0; i < points.size(); ++i) {
+    Params& point = points[i];
+    const bool ik = !point.has("joints");
+    Eigen::VectorXd q = endpoint(point, *ex.robot, previous);
+    if (ik) q = ex.robot->nearest_equivalent(q, previous);
+    require_regular(*ex.metric, point, q);
+    require_within_limits(*ex.robot, point, q);
+    if ((q - previous).cwiseAbs().maxCoeff() < 1e-9) {
+      throw ConfigError(point.path(), i == 0 ? "repeats the start point"
+                                             : "repeats via[" + std::to_string(i - 1) + "]");
+    }
+    ex.via.push_back(q);
+    previous = q;
+  }
+  if ((ex.q_goal - previous).cwiseAbs().maxCoeff() < 1e-9)
+    throw ConfigError(points.back().path(), "repeats the goal");
+}
+
+/// `measure_metrics` (present): an array of metric objects, no type twice.
+void load_measure_metrics(Params& top, Experiment& ex) {
+  const json& list = top.raw("measure_metrics");
+  if (!list.is_array())
+    throw ConfigError("measure_metrics",
+                      std::string("expected an array of metric objects, got ") + list.type_name());
+  json& filled_list = ex.config["measure_metrics"] = json::array();
+  std::set<std::string> types;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string path = "measure_metrics[" + std::to_string(i) + "]";
+    json& filled = filled_list.emplace_back(json::object());
+    Params m(list[i], path, &filled);
+    const std::string type = m.string("type");
+    if (!types.insert(type).second)
+      throw ConfigError(m.field("type"), "duplicate metric \"" + type + "\"");
+    ex.measure_metrics.push_back(make_metric(m, *ex.robot));
+  }
+}
+
+/// `timing` (present), recorded as used: the limits resolved (null for none), the model's
+/// defaults included.
+void load_timing(Params& top, Experiment& ex) {
+  Params timing = top.object("timing");
+  ex.timing = read_timing(timing, *ex.robot);
+  json& filled = ex.config["timing"] = json::object();
+  if (ex.timing.duration > 0.0) {
+    filled["duration"] = ex.timing.duration;
+    return;
+  }
+  for (const auto& [key, limits] : {std::pair{"max_velocity", &ex.timing.max_velocity},
+                                    std::pair{"max_acceleration", &ex.timing.max_acceleration}}) {
+    json& list = filled[key] = json::array();
+    for (Eigen::Index j = 0; j < limits->size(); ++j) list.push_back(finite_or_null((*limits)[j]));
+  }
+}
+
+/// Run `k` of entry `path`'s expansion, built by build_run(); a swept value at fault is named
+/// where it was written, runs[i].sweep.<dotted path>[k], rather than where the sweep put it.
+RunSpec build_swept_run(const Experiment& ex, const SweptRun& swept, size_t k,
+                        const std::string& path, json& filled, bool check_endpoints) {
+  try {
+    return build_run(ex, swept.node, path, filled, check_endpoints, !swept.paths.empty());
+  } catch (const ConfigError& e) {
+    for (const std::string& key : swept.paths) {
+      if (e.path() != path + "." + key) continue;
+      const std::string message = std::string(e.what()).substr(e.path().size() + 2);
+      throw ConfigError(path + ".sweep." + key + "[" + std::to_string(k) + "]", message);
+    }
+    throw;
+  }
+}
+
+/// `runs`: a non-empty array whose entries' sweeps expand to at most kMaxRuns runs, each built
+/// by build_run() and labelled uniquely.
+void load_runs(Params& top, bool check_endpoints, Experiment& ex) {
   const json& runs = top.raw("runs");
   if (!runs.is_array())
     throw ConfigError("runs", std::string("expected an array, got ") + runs.type_name());
@@ -886,18 +952,7 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
     for (size_t k = 0; k < expanded.size(); ++k) {
       const SweptRun& swept = expanded[k];
       json& filled = filled_runs.emplace_back(json::object());
-      RunSpec spec;
-      try {
-        spec = build_run(ex, swept.node, path, filled, check_endpoints, !swept.paths.empty());
-      } catch (const ConfigError& e) {
-        // A swept value at fault is named where it was written: runs[i].sweep.<path>[k].
-        for (const std::string& key : swept.paths) {
-          if (e.path() != path + "." + key) continue;
-          const std::string message = std::string(e.what()).substr(e.path().size() + 2);
-          throw ConfigError(path + ".sweep." + key + "[" + std::to_string(k) + "]", message);
-        }
-        throw;
-      }
+      RunSpec spec = build_swept_run(ex, swept, k, path, filled, check_endpoints);
       if (!labels.insert(spec.label).second) {
         throw ConfigError(path + ".label", "duplicate label \"" + spec.label + "\"");
       }
@@ -906,30 +961,69 @@ Experiment load_experiment(const json& config, const std::string& base_dir,
       ex.runs.push_back(std::move(spec));
     }
   }
-  // The trajectories the result will hold (a batch writes each line as it is solved and keeps
-  // none): samples × the runs that store theirs × the values of one sample.
+}
+
+/// The trajectories the result will hold stay within kMaxStoredValues: samples × the runs that
+/// store theirs × the values of one sample. (A batch writes each line as it is solved and keeps
+/// none.)
+void check_stored_values(const Experiment& ex) {
   const auto storing = std::count_if(ex.runs.begin(), ex.runs.end(),
                                      [](const RunSpec& spec) { return spec.trajectory; });
-  const long long stored = static_cast<long long>(storing) * ex.samples *
-                           stored_values_per_sample(*ex.robot, ex.timing.enabled);
-  if (check_endpoints && stored > kMaxStoredValues) {
-    throw ConfigError("samples",
-                      "expected at most " + std::to_string(kMaxStoredValues) +
-                          " stored trajectory values (samples × runs storing a "
-                          "trajectory × values per sample), got " +
-                          std::to_string(ex.samples) + " × " + std::to_string(storing) + " × " +
-                          std::to_string(stored_values_per_sample(*ex.robot, ex.timing.enabled)) +
-                          ": fewer samples, or \"trajectory\": false on some runs");
+  const int per_sample = stored_values_per_sample(*ex.robot, ex.timing.enabled);
+  const long long stored = static_cast<long long>(storing) * ex.samples * per_sample;
+  if (stored > kMaxStoredValues) {
+    throw ConfigError("samples", "expected at most " + std::to_string(kMaxStoredValues) +
+                                     " stored trajectory values (samples × runs storing a "
+                                     "trajectory × values per sample), got " +
+                                     std::to_string(ex.samples) + " × " + std::to_string(storing) +
+                                     " × " + std::to_string(per_sample) +
+                                     ": fewer samples, or \"trajectory\": false on some runs");
   }
+}
+
+/// No batch run is a paper_split baseline: it needs endpoints with eq 14's wheel angles, which a
+/// batch's problems need not have.
+void refuse_paper_split_in_batch(const Experiment& ex) {
+  for (size_t i = 0; i < ex.runs.size(); ++i) {
+    if (ex.runs[i].baseline == "paper_split") {
+      throw ConfigError("runs[" + std::to_string(i) + "].baseline",
+                        "paper_split needs endpoints with eq 14's wheel angles: not in a batch");
+    }
+  }
+}
+
+}  // namespace
+
+Experiment load_experiment(const json& config, const std::string& base_dir) {
+  return load_experiment(config, base_dir, nullptr);
+}
+
+Experiment load_experiment(const json& config, const std::string& base_dir,
+                           const EndpointReader& read_endpoints) {
+  // A batch (read_endpoints given) moves the experiment from problem to problem: what depends
+  // on the endpoints is left to set_endpoints(), and it keeps no trajectories (each line is
+  // written as it is solved).
+  const bool batch = read_endpoints != nullptr;
+  Experiment ex;
+  Params top(config, "", &ex.config);
+  read_header(top, ex);
+  load_robot_and_metric(top, base_dir, ex);
+  if (batch) {
+    load_batch_endpoints(top, read_endpoints, ex);
+  } else {
+    load_start_and_goal(top, ex);
+  }
+  ex.no_geodesic_policy = top.choice("on_no_geodesic", {"skip", "solve"}, "skip");
+  if (top.has("via")) load_via_points(top, ex);
+  if (top.has("measure_metrics")) load_measure_metrics(top, ex);
+  ex.samples = top.integer("samples", ex.samples, 2, kMaxSamples);
+  if (top.has("timing")) load_timing(top, ex);
+  load_runs(top, !batch, ex);
+  if (!batch) check_stored_values(ex);
   find_reference(ex);
   top.finish();
-  if (!check_endpoints) {
-    for (size_t i = 0; i < ex.runs.size(); ++i) {
-      if (ex.runs[i].baseline == "paper_split") {
-        throw ConfigError("runs[" + std::to_string(i) + "].baseline",
-                          "paper_split needs endpoints with eq 14's wheel angles: not in a batch");
-      }
-    }
+  if (batch) {
+    refuse_paper_split_in_batch(ex);
     set_endpoints(ex, ex.q_start, ex.q_goal);
   }
   return ex;
@@ -1099,8 +1193,7 @@ json run_json(const RunOutcome& o, bool with_trajectory) {
   run["initial_velocity"] = vector_json(o.bvp.initial_velocity);
   if (o.bvp.initial_costate.size() > 0) run["initial_costate"] = vector_json(o.bvp.initial_costate);
   // A strategy's counters and residuals; a residual that overflowed is written as null.
-  json& statistics = run["statistics"] = json::object();
-  for (const auto& [key, value] : o.bvp.statistics) statistics[key] = finite_or_null(value);
+  run["statistics"] = statistics_json(o.bvp.statistics);
   if (!o.legs.empty()) {
     json& legs = run["legs"] = json::array();
     for (const LegOutcome& leg : o.legs) {

@@ -29,6 +29,7 @@
 #include "experiments/experiment.h"
 #include "experiments/export.h"
 #include "experiments/inspect.h"
+#include "experiments/json_text.h"
 #include "experiments/reference.h"
 #include "experiments/report.h"
 #include "metrics/metric.h"
@@ -252,7 +253,7 @@ int run_command(const std::string& config_path, std::string out_path, bool quiet
   bool all_converged = false;
   const nlohmann::json result = geo::run_experiment(experiment, progress, &all_converged);
   std::string error;
-  if (!write_atomically(out_path, result.dump(1) + "\n", &error)) {
+  if (!write_atomically(out_path, geo::format_json(result) + "\n", &error)) {
     std::cerr << "error: " << error << "\n";
     return kExitFailure;
   }
@@ -423,7 +424,7 @@ int inspect_command(const std::string& config_path, const std::string& joints,
   } catch (const geo::ConfigError& e) {
     return invalid(e.path().empty() ? config_path + ": " + e.what() : e.what());
   }
-  std::cout << out.dump(1) << std::endl;
+  std::cout << geo::format_json(out) << std::endl;
   return std::cout ? kExitOk : kExitFailure;
 }
 

@@ -1,6 +1,5 @@
 #include "experiments/paper_split.h"
 
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -54,13 +53,12 @@ BvpResult shoot(const Metric& metric, const Eigen::VectorXd& q0, const Eigen::Ve
 }  // namespace
 
 BvpResult PaperSplit::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   BvpResult result;
   const auto finish = [&](SolveStatus status, const std::string& message) {
     result.status = status;
     result.message = message;
-    result.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    result.solve_time_s = clock.elapsed_s();
     return result;
   };
   std::string error;
@@ -149,11 +147,13 @@ BvpResult PaperSplit::solve(const BvpProblem& problem) {
   result.rhs_evaluations = wheels.rhs_evaluations + arm_plan.rhs_evaluations;
   result.initial_velocity = out.qd.row(0).transpose();
   const double end_error = std::hypot(end[0] - q1[0], end[1] - q1[1]);
-  result.statistics = {{"real_end_error", end_error},
-                       {"real_heading_error", std::abs(end[2] - q1[2])},
-                       {"planned_platform_slip", planned_slip},
-                       {"wheel_iterations", wheels.iterations},
-                       {"arm_iterations", arm_plan.iterations}};
+  result.statistics.paper_split = PaperSplitStatistics{
+      .real_end_error = end_error,
+      .real_heading_error = std::abs(end[2] - q1[2]),
+      .planned_platform_slip = planned_slip,
+      .wheel_iterations = wheels.iterations,
+      .arm_iterations = arm_plan.iterations,
+  };
   std::ostringstream msg;
   msg << "platform (eq 14, " << setup_.wheel_metric << ") and arm (eq 19) planned apart; the wheel "
       << "plan driven through the real kinematics ends " << end_error << " m from the goal";

@@ -486,7 +486,8 @@ std::string reference_markdown() {
                     "`runs[i].bvp: {\"type\": \"<name>\", ...}`. Every `tol` and `speed_tol` and "
                     "every `max_time_s` is range-checked.");
   out << "\n## Result\n\n"
-         "`geodesic run` writes one JSON document (abridged):\n\n```json\n"
+         "`geodesic run` writes one JSON document, indented one space per level with each array of "
+         "numbers or strings on one line (a trajectory's sample per line). Abridged:\n\n```json\n"
       << kResultSkeleton << "```\n\n| field | meaning |\n|---|---|\n";
   for (const FieldDoc& f : result_fields()) {
     out << "| " << name_cell(f.name) << " | " << cell(f.meaning) << " |\n";

@@ -22,9 +22,11 @@ geo_hardening_packages() {
   fi
 }
 
-# Configures build-asan/: Debug at -O1 (Eigen at -O0 is very slow), ASan + UBSan on every target,
-# geo_core instrumented for libFuzzer and the fuzz targets (GEO_SANITIZE, GEO_FUZZ in
-# CMakeLists.txt); ccache when installed; the cmeel prefix of .venv/ as scripts/setup.sh.
+# Configures build-asan/: Debug at -O1 (Eigen at -O0 is very slow; the tests at -O0,
+# tests/CMakeLists.txt), line tables only for the reports' file:line (full -g compiles slower),
+# ASan + UBSan on every target, geo_core instrumented for libFuzzer and the fuzz targets
+# (GEO_SANITIZE, GEO_FUZZ in CMakeLists.txt); ccache when installed; the cmeel prefix of .venv/
+# as scripts/setup.sh.
 geo_hardening_configure() {
   geo_hardening_packages
   if [ ! -x .venv/bin/python ]; then
@@ -35,7 +37,8 @@ geo_hardening_configure() {
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   local start=$SECONDS
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++-14 \
-    -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DGEO_SANITIZE=ON -DGEO_FUZZ=ON -DGEO_BUILD_BENCHMARKS=OFF \
+    -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DGEO_SANITIZE=ON -DGEO_FUZZ=ON \
+    -DGEO_BUILD_BENCHMARKS=OFF \
     -DGEO_BUILD_PYTHON=OFF \
     -DCMAKE_PREFIX_PATH="$(.venv/bin/python -m cmeel cmake)" "${launcher[@]}" >/dev/null
   echo "hardening: configured build-asan/ in $((SECONDS - start)) s"

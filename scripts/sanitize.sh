@@ -24,12 +24,14 @@ cmake --build build-asan -j"$(nproc)" --target geodesic geo_tests geo_conformanc
 echo "sanitize: built in $((SECONDS - start)) s"
 ((build_only)) && exit 0
 
-# Excluded here: geo_alloc_tests (all of it counts allocations) and the allocation property of
-# geo_conformance_tests (WorkspaceFormsDoNotAllocate and the counter's own positive control).
-exclude='^geo_alloc_tests|WorkspaceFormsDoNotAllocate|MetricConformanceAllocationCounter'
-# The slowest end-to-end tests, too slow under the sanitizers for CI's budget (docs/hardening.md).
+# Not here: geo_alloc_tests (not built: it counts allocations with a replacement of malloc, which
+# ASan must own) and, in geo_conformance_tests, the allocation property and its control, which
+# skip (GEO_NO_ALLOCATION_COUNTER, tests/CMakeLists.txt).
+exclude='^$'
+# The slowest end-to-end tests, if ever too slow under the sanitizers for CI's budget
+# (docs/hardening.md): a ctest regex in GEO_SANITIZE_SLOW.
 slow="${GEO_SANITIZE_SLOW:-}"
-[ -n "$slow" ] && exclude="$exclude|$slow"
+[ -n "$slow" ] && exclude="$slow"
 start=$SECONDS
 # The consumer tests (label consumer) build another project against the library with its own
 # flags: packaging, not memory, and a second full compile.

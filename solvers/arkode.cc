@@ -172,45 +172,36 @@ const ArkodeTable* find_arkode_table(const std::string& name) {
   return nullptr;
 }
 
-std::optional<ArkodeOptions::Violation> ArkodeOptions::Check() const {
-  std::ostringstream msg;
+std::optional<OptionError> ArkodeOptions::Check() const {
   const ArkodeTable* t = find_arkode_table(table);
   if (t == nullptr) {
     std::vector<std::string> names;
     for (const ArkodeTable& entry : arkode_tables()) names.push_back(entry.name);
-    msg << "unknown value \"" << table << "\" (no explicit table of the installed ARKODE is "
-        << "called so); expected " << join_alternatives(names);
-    return Violation{"table", msg.str()};
+    return option_error("table", "unknown value \"", table,
+                        "\" (no explicit table of the installed ARKODE is called so); expected ",
+                        join_alternatives(names));
   }
-  if (steps < 0) {
-    msg << "expected a positive integer (fixed steps) or 0 (adaptive), got " << steps;
-    return Violation{"steps", msg.str()};
-  }
+  if (steps < 0)
+    return option_error("steps", "expected a positive integer (fixed steps) or 0 (adaptive), got ",
+                        steps);
   if (steps > 0) return std::nullopt;  // rtol, atol and max_steps are not used
-  if (t->embedding_order == 0) {
-    msg << table << " has no embedded method to estimate the error: adaptive stepping needs "
-        << "one; give steps";
-    return Violation{"table", msg.str()};
-  }
-  if (!(rtol > 0.0 && rtol < 1.0)) {
-    msg << "expected a number in (0, 1), got " << rtol;
-    return Violation{"rtol", msg.str()};
-  }
-  if (!(atol > 0.0 && std::isfinite(atol))) {
-    msg << "expected a positive number, got " << atol;
-    return Violation{"atol", msg.str()};
-  }
-  if (max_steps < 1) {
-    msg << "expected a positive integer, got " << max_steps;
-    return Violation{"max_steps", msg.str()};
-  }
+  if (t->embedding_order == 0)
+    return option_error("table", table,
+                        " has no embedded method to estimate the error: adaptive stepping needs "
+                        "one; give steps");
+  if (!(rtol > 0.0 && rtol < 1.0))
+    return option_error("rtol", "expected a number in (0, 1), got ", rtol);
+  if (!(atol > 0.0 && std::isfinite(atol)))
+    return option_error("atol", "expected a positive number, got ", atol);
+  if (max_steps < 1)
+    return option_error("max_steps", "expected a positive integer, got ", max_steps);
   return std::nullopt;
 }
 
 bool ArkodeOptions::IsValid(std::string* error) const {
-  const std::optional<Violation> v = Check();
-  if (v && error != nullptr) *error = v->field + ": " + v->message;
-  return !v;
+  const std::optional<OptionError> e = Check();
+  if (e && error != nullptr) *error = e->text();
+  return !e;
 }
 
 struct Arkode::Instance {
@@ -294,9 +285,7 @@ struct Arkode::Callbacks {
 };
 
 Arkode::Arkode(const ArkodeOptions& options)
-    : options_(options), table_(find_arkode_table(options.table)) {
-  options_.IsValid(&invalid_);
-}
+    : options_(options), table_(find_arkode_table(options.table)), invalid_(options.Check()) {}
 
 Arkode::~Arkode() = default;
 
@@ -318,9 +307,9 @@ std::unique_ptr<Integrator> Arkode::from_params(Params& params) {
   if (o.steps > 0) {
     for (const char* adaptive : {"rtol", "atol", "max_steps"}) {
       if (params.has(adaptive)) {
-        throw ConfigError(params.field(adaptive),
-                          "only for adaptive stepping, which steps > 0 turns off; give steps or " +
-                              std::string(adaptive) + ", not both");
+        throw_if(option_error(adaptive, "only for adaptive stepping, which steps > 0 turns off; ",
+                              "give steps or ", adaptive, ", not both"),
+                 params);
       }
     }
   } else {
@@ -328,9 +317,7 @@ std::unique_ptr<Integrator> Arkode::from_params(Params& params) {
     o.atol = params.bounded("atol", o.atol, kMinTol, kMaxTol);
     o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 10000000);
   }
-  if (const std::optional<ArkodeOptions::Violation> v = o.Check()) {
-    throw ConfigError(params.field(v->field), v->message);
-  }
+  throw_if(o.Check(), params);
   return std::make_unique<Arkode>(o);
 }
 
@@ -411,172 +398,275 @@ Arkode::Instance* Arkode::prepare(int n, std::string& message) {
   return instances.back().get();
 }
 
-IntegrationResult Arkode::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
-                                    OdeObserver* observer) {
-  IntegrationResult result;
-  result.t_reached = t_out.empty() ? 0.0 : t_out.front();
-  const int n = ode.dimension();
-  if (!invalid_.empty()) {
-    result.status = IntegrationStatus::kStepFailed;
-    result.message = "arkode: invalid options: " + invalid_;
-    return result;
-  }
-  std::string size_error;
-  if (y.size() != n || n < 1) {
-    std::ostringstream msg;
-    msg << "arkode: state of size " << y.size() << " for a system of dimension " << n;
-    size_error = msg.str();
-  }
-  if (std::optional<IntegrationResult> rejected =
-          sundials::reject_call("arkode", t_out, size_error, y)) {
-    return std::move(*rejected);
+/// One integrate() call, in the steps of Ceres' minimizer loop: start(), then
+/// step_and_check_if_can_continue() until it returns false, then finish(). A step that ends the
+/// call sets the status and the message (fail()) and returns false, as does the step that
+/// reaches t1, which collects ARKODE's counters (reach_end()).
+///
+/// One step per ERKStepEvolve (ARK_ONE_STEP): the steps are those ARK_NORMAL takes, the outputs
+/// in each step come from ARKODE's dense output (ERKStepGetDky; an output at the step's end is
+/// the state itself), and the time of the state ARKODE leaves on a failure, the last step's
+/// end, is known.
+class Arkode::Run {
+ public:
+  Run(Arkode& arkode, OdeSystem& ode, std::span<const double> t_out, VecOut y,
+      OdeObserver* observer)
+      : arkode_(arkode),
+        ode_(ode),
+        t_out_(t_out),
+        y_(y),
+        observer_(observer),
+        n_(ode.dimension()),
+        step_limit_(arkode.options_.steps > 0 ? 2L * arkode.options_.steps + 2
+                                              : arkode.options_.max_steps) {
+    result_.t_reached = t_out.empty() ? 0.0 : t_out.front();
   }
 
-  ode_ = &ode;
-  rhs_calls_ = 0;
-  rhs_failed_ = false;
-  non_finite_ = false;
-  last_error_.clear();
-  if (ydot_.size() < n) ydot_.resize(n);  // grows only: alternating sizes do not reallocate
-  const auto failed = [&](IntegrationStatus status, std::string message) {
-    result.status = status;
-    result.message = std::move(message);
-    result.rhs_evaluations = rhs_calls_;
-    ode_ = nullptr;
-    return result;
-  };
-  std::string setup_error;
-  Instance* in = prepare(n, setup_error);
-  if (in == nullptr) return failed(IntegrationStatus::kStepFailed, setup_error);
+  /// Checks the options and the arguments, makes the ERKStep instance of this dimension,
+  /// re-initialises it at y(t0) and reports the outputs at t0.
+  bool start() {
+    if (arkode_.invalid_) {
+      result_.status = IntegrationStatus::kStepFailed;
+      result_.message = "arkode: invalid options: " + arkode_.invalid_->text();
+      return false;
+    }
+    if (!accept_call()) return false;
+    arkode_.ode_ = &ode_;
+    arkode_.rhs_calls_ = 0;
+    arkode_.rhs_failed_ = false;
+    arkode_.non_finite_ = false;
+    arkode_.last_error_.clear();
+    if (arkode_.ydot_.size() < n_) {  // grows only: alternating sizes do not reallocate
+      arkode_.ydot_.resize(n_);
+    }
+    std::string setup_error;
+    in_ = arkode_.prepare(n_, setup_error);
+    if (in_ == nullptr) return fail(IntegrationStatus::kStepFailed, setup_error);
+    mem_ = in_->mem.get();
+    t0_ = t_out_.front();
+    t1_ = t_out_.back();
+    t_reached_ = t0_;
+    if (!reinitialize()) return false;
+    if (observer_ != nullptr) {
+      for (; next_ < t_out_.size() && t_out_[next_] <= t0_; ++next_) {
+        if (!record_output(next_, t_out_[next_], y_)) return false;
+      }
+    }
+    return true;
+  }
 
-  void* mem = in->mem.get();
-  const double t0 = t_out.front(), t1 = t_out.back();
-  auto state = view(in->y.get());
-  state = y;
-  const auto setup_failed = [&](const char* what, int flag) {
-    return failed(IntegrationStatus::kStepFailed,
-                  sundials::setup_failure("ARKODE", what, flag_name(flag), last_error_));
-  };
-  int flag = ERKStepReInit(mem, &Callbacks::rhs, t0, in->y.get());
-  if (flag != ARK_SUCCESS) return setup_failed("ERKStepReInit", flag);
-  if (options_.steps > 0 &&
-      (flag = ERKStepSetFixedStep(mem, (t1 - t0) / options_.steps)) != ARK_SUCCESS)
-    return setup_failed("ERKStepSetFixedStep", flag);
-  if ((flag = ERKStepSetStopTime(mem, t1)) != ARK_SUCCESS)
-    return setup_failed("ERKStepSetStopTime", flag);
-  // The dense output's degree (ARKODE takes at most q − 1): 4 for an observer, a Hermite
-  // quartic through y and F at the step's ends and one F inside; degree 5 costs three more F
-  // per output and is no more accurate (both O(h^5), measured: ARKODE 6.4 estimates its inner
-  // derivatives from the lower degrees). Without an observer cubic, which evaluates no F:
-  // ARKODE interpolates even at the stop time, where every degree gives the state itself.
-  if ((flag = ERKStepSetInterpolantDegree(mem, observer != nullptr ? 4 : 3)) != ARK_SUCCESS)
-    return setup_failed("ERKStepSetInterpolantDegree", flag);
+  /// One step of ARKODE with the outputs it covers; false when it failed or reached t1.
+  bool step_and_check_if_can_continue() {
+    if (!within_step_limit() || !take_step() || !record_outputs()) return false;
+    if (!at_end_) return true;
+    reach_end();
+    return false;
+  }
 
-  const auto counters = [&]() {
-    long value = 0;
-    result.steps = ERKStepGetNumSteps(mem, &value) == ARK_SUCCESS ? value : 0;
-    result.error_test_failures = ERKStepGetNumErrTestFails(mem, &value) == ARK_SUCCESS ? value : 0;
-  };
-  // Reports the state `at` of output `index` with F there, evaluated for the observer.
-  auto ydot = ydot_.head(n);
-  const auto report = [&](size_t index, double t, VecIn at) {
-    return sundials::report_output(ode, *observer, static_cast<int>(index), t, at, ydot, rhs_calls_,
-                                   result);
-  };
-  // A failure of F seen by the callback, or ARKODE's flag, as a status and message: in the step
-  // from t (interpolating = false) or in the dense output at output t.
-  const auto step_failed = [&](int arkode_flag, double t, bool interpolating) {
+  IntegrationResult finish() { return std::move(result_); }
+
+ private:
+  /// The result of a call that cannot start (sundials::reject_call) into result_; false then.
+  bool accept_call() {
+    std::string size_error;
+    if (y_.size() != n_ || n_ < 1) {
+      std::ostringstream msg;
+      msg << "arkode: state of size " << y_.size() << " for a system of dimension " << n_;
+      size_error = msg.str();
+    }
+    if (std::optional<IntegrationResult> rejected =
+            sundials::reject_call("arkode", t_out_, size_error, y_)) {
+      result_ = std::move(*rejected);
+      return false;
+    }
+    return true;
+  }
+
+  /// ERKStep re-initialised at (t0, y), with the fixed step if any, to stop at t1, and the
+  /// dense output's degree.
+  bool reinitialize() {
+    const ArkodeOptions& options = arkode_.options_;
+    view(in_->y.get()) = y_;
+    int flag = ERKStepReInit(mem_, &Callbacks::rhs, t0_, in_->y.get());
+    if (flag != ARK_SUCCESS) return setup_failed("ERKStepReInit", flag);
+    if (options.steps > 0 &&
+        (flag = ERKStepSetFixedStep(mem_, (t1_ - t0_) / options.steps)) != ARK_SUCCESS)
+      return setup_failed("ERKStepSetFixedStep", flag);
+    if ((flag = ERKStepSetStopTime(mem_, t1_)) != ARK_SUCCESS)
+      return setup_failed("ERKStepSetStopTime", flag);
+    // The dense output's degree (ARKODE takes at most q − 1): 4 for an observer, a Hermite
+    // quartic through y and F at the step's ends and one F inside; degree 5 costs three more F
+    // per output and is no more accurate (both O(h^5), measured: ARKODE 6.4 estimates its inner
+    // derivatives from the lower degrees). Without an observer cubic, which evaluates no F:
+    // ARKODE interpolates even at the stop time, where every degree gives the state itself.
+    if ((flag = ERKStepSetInterpolantDegree(mem_, observer_ != nullptr ? 4 : 3)) != ARK_SUCCESS)
+      return setup_failed("ERKStepSetInterpolantDegree", flag);
+    return true;
+  }
+
+  /// False, with ARK_TOO_MUCH_WORK, when the steps of this call are used up: max_steps when
+  /// adaptive, 2 steps + 2 when fixed. ARKODE's own limit counts the steps of one
+  /// ERKStepEvolve, here always one.
+  bool within_step_limit() {
+    if (taken_ < step_limit_) return true;
+    std::ostringstream text;
+    text << flag_name(ARK_TOO_MUCH_WORK) << " at t = " << t_reached_ << ", short of t = " << t1_
+         << ": ";
+    if (arkode_.options_.steps > 0) {
+      text << "more than 2 steps + 2 = " << step_limit_ << " steps";
+    } else {
+      text << "max_steps " << arkode_.options_.max_steps << " reached";
+    }
+    count_steps();
+    return fail(IntegrationStatus::kStepFailed, text.str());
+  }
+
+  /// One ERKStepEvolve, and y its step's end.
+  bool take_step() {
+    auto state = view(in_->y.get());
+    double t_step = t_reached_;
+    const int flag = ERKStepEvolve(mem_, t1_, in_->y.get(), &t_step, ARK_ONE_STEP);
+    if (flag < 0) {
+      // ARKODE leaves the last step's state, at t_reached, in y.
+      if (state.allFinite()) y_ = state;
+      return integration_failed(flag, t_reached_, false);
+    }
+    if (arkode_.rhs_failed_ || arkode_.non_finite_) {
+      return integration_failed(flag, t_step, true);  // at the stop time
+    }
+    ++taken_;
+    if (!state.allFinite()) {  // y keeps the last finite state
+      std::ostringstream text;
+      text << "state became non-finite at t = " << t_step;
+      count_steps();
+      return fail(IntegrationStatus::kNonFinite, text.str());
+    }
+    y_ = state;
+    t_reached_ = t_step;
+    result_.t_reached = t_reached_;
+    at_end_ = flag == ARK_TSTOP_RETURN || t_reached_ >= t1_;
+    return true;
+  }
+
+  /// The outputs up to the step's end: ARKODE's dense output inside the step, y at its end.
+  bool record_outputs() {
+    if (observer_ == nullptr) return true;
+    auto dense = view(in_->dense.get());
+    for (; next_ < t_out_.size() && t_out_[next_] <= t_reached_; ++next_) {
+      const double tout = t_out_[next_];
+      const bool interpolated = tout < t_reached_;
+      if (interpolated) {
+        const int flag = ERKStepGetDky(mem_, tout, 0, in_->dense.get());
+        if (flag != ARK_SUCCESS) return integration_failed(flag, tout, true);
+        if (arkode_.rhs_failed_ || arkode_.non_finite_)
+          return integration_failed(ARK_SUCCESS, tout, true);
+      }
+      if (!(interpolated ? record_output(next_, tout, dense) : record_output(next_, tout, y_))) {
+        count_steps();
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Output `index`: the state `at` with F there, evaluated for the observer.
+  bool record_output(size_t index, double t, VecIn at) {
+    auto ydot = arkode_.ydot_.head(n_);
+    if (sundials::report_output(ode_, *observer_, static_cast<int>(index), t, at, ydot,
+                                arkode_.rhs_calls_, result_)) {
+      return true;
+    }
+    return stop();
+  }
+
+  /// A failure of F seen by the callback, or ARKODE's flag, as a status and message: in the
+  /// step from t (interpolating = false) or in the dense output at output t.
+  bool integration_failed(int flag, double t, bool interpolating) {
     std::ostringstream text;
     IntegrationStatus status = IntegrationStatus::kStepFailed;
-    if (non_finite_) {
+    if (arkode_.non_finite_) {
       status = IntegrationStatus::kNonFinite;
-      text << "state or right-hand side became non-finite at t = " << non_finite_t_ << "; ";
-    } else if (rhs_failed_ || is_rhs_failure(arkode_flag)) {
+      text << "state or right-hand side became non-finite at t = " << arkode_.non_finite_t_ << "; ";
+    } else if (arkode_.rhs_failed_ || is_rhs_failure(flag)) {
       status = IntegrationStatus::kRhsFailed;
-      if (rhs_failed_) {
-        text << "right-hand side failed (code " << rhs_code_ << ") at t = " << rhs_failed_t_
-             << "; ";
+      if (arkode_.rhs_failed_) {
+        text << "right-hand side failed (code " << arkode_.rhs_code_
+             << ") at t = " << arkode_.rhs_failed_t_ << "; ";
       }
     }
     text << (interpolating ? "in ARKODE's dense output at output t = "
                            : "ARKODE failed in the step from t = ")
          << t;
     // ARKODE ignores a failure of F in its dense output (degrees 4 and 5 evaluate F): no flag.
-    if (arkode_flag < 0) {
-      text << ": " << flag_name(arkode_flag);
-      if (!last_error_.empty()) text << " (" << last_error_ << ")";
-    }
-    counters();
-    return failed(status, text.str());
-  };
-
-  size_t next = 0;
-  if (observer != nullptr) {
-    for (; next < t_out.size() && t_out[next] <= t0; ++next) {
-      if (!report(next, t_out[next], y)) return failed(result.status, result.message);
-    }
-  }
-  // One step per ERKStepEvolve (ARK_ONE_STEP): the steps are those ARK_NORMAL takes, the outputs
-  // in each step come from ARKODE's dense output (ERKStepGetDky; an output at the step's end is
-  // the state itself), and the time of the state ARKODE leaves on a failure, the last step's
-  // end, is known.
-  const long step_limit = options_.steps > 0 ? 2L * options_.steps + 2 : options_.max_steps;
-  auto dense = view(in->dense.get());
-  double t_reached = t0;
-  long taken = 0;
-  for (bool at_end = false; !at_end;) {
-    if (taken >= step_limit) {
-      std::ostringstream text;
-      // ARKODE's own limit counts the steps of one ERKStepEvolve, here always one.
-      text << flag_name(ARK_TOO_MUCH_WORK) << " at t = " << t_reached << ", short of t = " << t1
-           << ": ";
-      if (options_.steps > 0) {
-        text << "more than 2 steps + 2 = " << step_limit << " steps";
-      } else {
-        text << "max_steps " << options_.max_steps << " reached";
-      }
-      counters();
-      return failed(IntegrationStatus::kStepFailed, text.str());
-    }
-    double t_step = t_reached;
-    flag = ERKStepEvolve(mem, t1, in->y.get(), &t_step, ARK_ONE_STEP);
     if (flag < 0) {
-      // ARKODE leaves the last step's state, at t_reached, in y.
-      if (state.allFinite()) y = state;
-      return step_failed(flag, t_reached, false);
+      text << ": " << flag_name(flag);
+      if (!arkode_.last_error_.empty()) text << " (" << arkode_.last_error_ << ")";
     }
-    if (rhs_failed_ || non_finite_) return step_failed(flag, t_step, true);  // at the stop time
-    ++taken;
-    if (!state.allFinite()) {  // y keeps the last finite state
-      std::ostringstream text;
-      text << "state became non-finite at t = " << t_step;
-      counters();
-      return failed(IntegrationStatus::kNonFinite, text.str());
-    }
-    y = state;
-    t_reached = t_step;
-    result.t_reached = t_reached;
-    at_end = flag == ARK_TSTOP_RETURN || t_reached >= t1;
-    for (; observer != nullptr && next < t_out.size() && t_out[next] <= t_reached; ++next) {
-      const double tout = t_out[next];
-      const bool interpolated = tout < t_reached;
-      if (interpolated) {
-        if ((flag = ERKStepGetDky(mem, tout, 0, in->dense.get())) != ARK_SUCCESS)
-          return step_failed(flag, tout, true);
-        if (rhs_failed_ || non_finite_) return step_failed(ARK_SUCCESS, tout, true);
-      }
-      if (!(interpolated ? report(next, tout, dense) : report(next, tout, y))) {
-        counters();
-        return failed(result.status, result.message);
-      }
-    }
+    count_steps();
+    return fail(status, text.str());
   }
 
-  counters();
-  result.rhs_evaluations = rhs_calls_;
-  result.t_reached = t_reached;
-  ode_ = nullptr;
-  return result;
+  /// The last step taken and its outputs reported: ARKODE's counters, the evaluations and t1
+  /// into the result.
+  void reach_end() {
+    count_steps();
+    result_.t_reached = t_reached_;
+    stop();
+  }
+
+  /// ARKODE's steps and error test failures into the result (0 where a getter fails).
+  void count_steps() {
+    long value = 0;
+    result_.steps = ERKStepGetNumSteps(mem_, &value) == ARK_SUCCESS ? value : 0;
+    result_.error_test_failures =
+        ERKStepGetNumErrTestFails(mem_, &value) == ARK_SUCCESS ? value : 0;
+  }
+
+  /// A checked SUNDIALS call that returned `flag`.
+  bool setup_failed(const char* what, int flag) {
+    return fail(IntegrationStatus::kStepFailed,
+                sundials::setup_failure("ARKODE", what, flag_name(flag), arkode_.last_error_));
+  }
+
+  bool fail(IntegrationStatus status, std::string message) {
+    result_.status = status;
+    result_.message = std::move(message);
+    return stop();
+  }
+
+  /// Ends the call (the status is set): its evaluations counted, the system released; false.
+  bool stop() {
+    result_.rhs_evaluations = arkode_.rhs_calls_;
+    arkode_.ode_ = nullptr;
+    return false;
+  }
+
+  Arkode& arkode_;
+  OdeSystem& ode_;
+  const std::span<const double> t_out_;
+  VecOut y_;  // the state at the last step's end
+  OdeObserver* const observer_;
+  const int n_;
+  const long step_limit_;  // steps per call at most
+  IntegrationResult result_;
+
+  Instance* in_ = nullptr;
+  void* mem_ = nullptr;  // in_'s ERKStep memory
+  double t0_ = 0.0, t1_ = 0.0;
+  double t_reached_ = 0.0;  // the last step's end
+  long taken_ = 0;          // steps taken in this call
+  bool at_end_ = false;     // the last step reached t1
+  size_t next_ = 0;         // the first output not yet reported
+};
+
+IntegrationResult Arkode::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
+                                    OdeObserver* observer) {
+  Run run(*this, ode, t_out, y, observer);
+  if (run.start()) {
+    while (run.step_and_check_if_can_continue()) {
+    }
+  }
+  return run.finish();
 }
 
 }  // namespace geo

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "core/option_error.h"
 #include "solvers/integrator.h"
 
 namespace geo {
@@ -40,11 +41,8 @@ struct ArkodeOptions {
   double atol = 1e-12;      ///< adaptive: absolute tolerance, every component
   long max_steps = 100000;  ///< adaptive: steps per integrate() call at most
 
-  /// The first option out of range: which field, and what is wrong with it.
-  struct Violation {
-    std::string field, message;
-  };
-  std::optional<Violation> Check() const;
+  /// The first option out of range, if any.
+  std::optional<OptionError> Check() const;
   /// True when every option is in range; otherwise false with `error` = "field: message".
   bool IsValid(std::string* error) const;
 };
@@ -113,13 +111,14 @@ class Arkode final : public Integrator {
   struct Callbacks;  // the SUNDIALS callbacks, with user_data = this
   struct Instance;   // one ERKStep memory with its state vector
   struct Workspace;  // the SUNContext and the instances, most recently used last
+  class Run;         // one integrate() call, in named steps (solvers/arkode.cc)
 
   /// The instance of dimension n, created when there is none; null with `message` on failure.
   Instance* prepare(int n, std::string& message);
 
   ArkodeOptions options_;
   const ArkodeTable* table_ = nullptr;
-  std::string invalid_;  ///< why the options are invalid; empty when they are valid
+  std::optional<OptionError> invalid_;  ///< why the options are invalid, if they are
   std::unique_ptr<Workspace> workspace_;
 
   // The call in progress, for the callbacks.

@@ -1,6 +1,5 @@
 #include "solvers/auto_strategy.h"
 
-#include <chrono>
 #include <sstream>
 
 #include "solvers/collocation.h"
@@ -67,18 +66,15 @@ std::unique_ptr<BvpSolver> AutoStrategy::from_params(Params& params, int /*dof*/
 }
 
 BvpResult AutoStrategy::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
+  const Stopwatch clock;
   // Every attempt, and its polish, ends by this.
   BvpProblem timed = problem;
-  timed.deadline = solve_deadline(problem, started, max_time_s_);
+  timed.deadline = solve_deadline(problem, clock, max_time_s_);
   BvpResult result;
   std::ostringstream tried;
   long iterations = 0, evaluations = 0;
   for (size_t k = 0; k < attempts_.size(); ++k) {
-    if (k > 0 && std::chrono::steady_clock::now() > timed.deadline) {
+    if (k > 0 && past(timed.deadline)) {
       tried << "; stopped before " << attempts_[k].name << ": time limit";
       result.status = SolveStatus::kTimeLimit;
       break;
@@ -112,7 +108,7 @@ BvpResult AutoStrategy::solve(const BvpProblem& problem) {
       }
     }
     if (result.status == SolveStatus::kConverged) {
-      result.statistics["auto_attempt"] = static_cast<double>(k + 1);
+      result.statistics.auto_attempt = static_cast<int>(k + 1);
       result.message = "auto: " + attempts_[k].name + " (attempt " + std::to_string(k + 1) +
                        "): " + result.message;
       break;
@@ -123,7 +119,7 @@ BvpResult AutoStrategy::solve(const BvpProblem& problem) {
     result.message = "auto: no strategy converged (" + tried.str() + "); last: " + result.message;
   result.iterations = static_cast<int>(iterations);
   result.rhs_evaluations = evaluations;
-  result.solve_time_s = elapsed();
+  result.solve_time_s = clock.elapsed_s();
   return result;
 }
 

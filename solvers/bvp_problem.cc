@@ -78,13 +78,10 @@ void guess_at(const Trajectory& guess, double t, VecOut q, VecOut qd) {
 
 namespace geo {
 
-std::chrono::steady_clock::time_point solve_deadline(const BvpProblem& problem,
-                                                     std::chrono::steady_clock::time_point started,
-                                                     double max_time_s) {
+SteadyClock::time_point solve_deadline(const BvpProblem& problem, const Stopwatch& clock,
+                                       double max_time_s) {
   // max_time_s is at most a day (core/params.h kMaxTimeS): the sum cannot overflow.
-  const auto own = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(max_time_s));
-  return std::min(own, problem.deadline);
+  return std::min(clock.deadline_after(max_time_s), problem.deadline);
 }
 
 }  // namespace geo

@@ -1,8 +1,6 @@
 #pragma once
 
-#include <chrono>
 #include <functional>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,8 +9,10 @@
 
 #include "core/registry.h"
 #include "core/status.h"
+#include "core/stopwatch.h"
 #include "metrics/metric.h"
 #include "robots/drive_base.h"
+#include "solvers/bvp_statistics.h"
 #include "solvers/integrator.h"
 
 namespace geo {
@@ -47,7 +47,7 @@ struct BvpProblem {
   /// strategy's max_time_s: auto, continuation); none by default. Every strategy also has a
   /// max_time_s of its own, counted from its start, and ends by the earlier of the two with
   /// SolveStatus::kTimeLimit (solve_deadline()).
-  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  SteadyClock::time_point deadline = SteadyClock::time_point::max();
   /// Whether the solve estimates its discretisation error (shooting with a fixed-step
   /// integrator, collocation: docs/theory.md eq T19, T20) where its options ask for it. Outer
   /// strategies turn it off for the solves whose accuracy does not matter: continuation's
@@ -60,10 +60,9 @@ struct BvpProblem {
   bool IsValid(std::string* error) const;
 };
 
-/// The earlier of problem.deadline and `started` + max_time_s.
-std::chrono::steady_clock::time_point solve_deadline(const BvpProblem& problem,
-                                                     std::chrono::steady_clock::time_point started,
-                                                     double max_time_s);
+/// The earlier of problem.deadline and max_time_s after the solve's start (`clock`'s).
+SteadyClock::time_point solve_deadline(const BvpProblem& problem, const Stopwatch& clock,
+                                       double max_time_s);
 
 /// A sampled trajectory; row i of each matrix is the value at t[i].
 struct Trajectory {
@@ -87,9 +86,10 @@ struct BvpResult {
   /// p(0) = G q̇(0) + μ(0) aᵀ of the last iterate, for the no-slip problem solved by shooting on
   /// its normal extremals (docs/theory.md eq T12); empty otherwise.
   Eigen::VectorXd initial_costate;
-  /// Strategy- and integrator-specific counters (integrator steps, error-test failures,
-  /// optimiser statistics...), by name; written to the run's `statistics` in the result.
-  std::map<std::string, double> statistics;
+  /// Strategy- and integrator-specific counters and residuals (integrator steps, error-test
+  /// failures, optimiser statistics...), by strategy; written to the run's `statistics` in the
+  /// result (statistics_json()).
+  BvpStatistics statistics;
   /// The last iterate at BvpProblem::t_samples; empty when it could not be sampled.
   Trajectory trajectory;
 };

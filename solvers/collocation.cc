@@ -1,12 +1,12 @@
 #include "solvers/collocation.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include "IpIpoptApplication.hpp"
+#include "core/finite_difference.h"
 #include "solvers/collocation_support.h"
 #include "solvers/no_slip_collocation.h"
 
@@ -209,8 +209,7 @@ bool CollocationTranscription::hessian(const double* x, const double* lambda, do
     std::copy(x + s * k, x + s * (k + 2), z_.begin());
     for (int j = 0; j < 2 * s; ++j) {
       const double zj = z_[static_cast<size_t>(j)];
-      const double step =
-          std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(zj));
+      const double step = central_difference_step(zj);
       z_[static_cast<size_t>(j)] = zj + step;
       if (!interval_gradient(z_.data(), l, g_plus)) return false;
       z_[static_cast<size_t>(j)] = zj - step;
@@ -390,7 +389,7 @@ struct Collocation::Grid {
 };
 
 BvpResult Collocation::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   BvpResult result;
   std::string error;
   if (!problem.IsValid(&error) || !options_.IsValid(&error)) {
@@ -410,22 +409,22 @@ BvpResult Collocation::solve(const BvpProblem& problem) {
     }
   }
   Ipopt::IpoptApplication& app = *made;
-  if (problem.no_slip != nullptr) return solve_no_slip(problem, options_, app, started);
+  if (problem.no_slip != nullptr) return solve_no_slip(problem, options_, app, clock);
 
   std::unique_ptr<Grid> grid =
-      solve_grid(app, problem, options_.nodes, problem.initial_guess, started);
+      solve_grid(app, problem, options_.nodes, problem.initial_guess, clock);
   if (grid->result.status == SolveStatus::kConverged && options_.error_estimate &&
       problem.estimate_error)
-    grid = estimate_and_refine(app, problem, std::move(grid), started);
+    grid = estimate_and_refine(app, problem, std::move(grid), clock);
   result = std::move(grid->result);
-  result.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.solve_time_s = clock.elapsed_s();
   return result;
 }
 
-std::unique_ptr<Collocation::Grid> Collocation::solve_grid(
-    Ipopt::IpoptApplication& app, const BvpProblem& problem, int nodes, const Trajectory* guess,
-    std::chrono::steady_clock::time_point started) {
+std::unique_ptr<Collocation::Grid> Collocation::solve_grid(Ipopt::IpoptApplication& app,
+                                                           const BvpProblem& problem, int nodes,
+                                                           const Trajectory* guess,
+                                                           const Stopwatch& clock) {
   auto grid = std::make_unique<Grid>();
   grid->problem = problem;
   if (guess != nullptr && guess != problem.initial_guess) {
@@ -434,7 +433,7 @@ std::unique_ptr<Collocation::Grid> Collocation::solve_grid(
   }
   const int n = problem.metric->dimension();
   grid->ipopt = std::make_unique<collocation_support::IpoptSolve<CollocationTranscription>>(
-      app, grid->problem, options_, started, *problem.metric, nodes, options_.scheme);
+      app, grid->problem, options_, clock, *problem.metric, nodes, options_.scheme);
   collocation_support::IpoptSolve<CollocationTranscription>& ipopt = *grid->ipopt;
   BvpResult& result = grid->result;
   std::ostringstream msg;
@@ -460,15 +459,17 @@ std::unique_ptr<Collocation::Grid> Collocation::solve_grid(
     }
   }
   if (solved) result.initial_velocity = Eigen::Map<const Eigen::VectorXd>(x.data() + n, n);
-  ipopt.finish(ipopt.tnlp().objective, speed_drift,
-               {{"singular_evaluations", static_cast<double>(nlp.singular_evaluations())}},
+  ipopt.finish({.objective = ipopt.tnlp().objective,
+                .speed_drift = speed_drift,
+                .singular_evaluations = nlp.singular_evaluations()},
                msg.str(), sample, result);
   return grid;
 }
 
-std::unique_ptr<Collocation::Grid> Collocation::estimate_and_refine(
-    Ipopt::IpoptApplication& app, const BvpProblem& problem, std::unique_ptr<Grid> grid,
-    std::chrono::steady_clock::time_point started) {
+std::unique_ptr<Collocation::Grid> Collocation::estimate_and_refine(Ipopt::IpoptApplication& app,
+                                                                    const BvpProblem& problem,
+                                                                    std::unique_ptr<Grid> grid,
+                                                                    const Stopwatch& clock) {
   const int n = problem.metric->dimension();
   const double two_p = options_.scheme == CollocationScheme::kHermiteSimpson ? 16.0 : 4.0;
   int refinements = 0;
@@ -490,7 +491,7 @@ std::unique_ptr<Collocation::Grid> Collocation::estimate_and_refine(
       fine_times[static_cast<size_t>(k)] = static_cast<double>(k) / (finer - 1);
     Trajectory guess;
     sample(grid->ipopt->nlp(), grid->ipopt->tnlp().solution(), fine_times, guess);
-    std::unique_ptr<Grid> fine = solve_grid(app, problem, finer, &guess, started);
+    std::unique_ptr<Grid> fine = solve_grid(app, problem, finer, &guess, clock);
     iterations += fine->result.iterations;
     evaluations += fine->result.rhs_evaluations;
     if (fine->result.status != SolveStatus::kConverged) {
@@ -534,8 +535,8 @@ std::unique_ptr<Collocation::Grid> Collocation::estimate_and_refine(
     }
   }
   BvpResult& result = grid->result;
-  if (estimate >= 0.0) result.statistics["error_estimate"] = estimate;
-  result.statistics["refinements"] = refinements;
+  if (estimate >= 0.0) result.statistics.error_estimate = estimate;
+  result.statistics.collocation->refinements = refinements;
   if (refinements > 0)
     note << "; mesh refined " << refinements << " time" << (refinements == 1 ? "" : "s") << " from "
          << options_.nodes << " to " << grid->ipopt->nlp().nodes() << " nodes";

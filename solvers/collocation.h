@@ -1,6 +1,5 @@
 #pragma once
 
-#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -224,13 +223,11 @@ class Collocation final : public BvpSolver {
   struct Grid;  // one grid's solve: its problem, first guess, Ipopt solve and result
   /// The Riemannian problem on a grid of `nodes` from `guess` (null: the problem's own).
   std::unique_ptr<Grid> solve_grid(Ipopt::IpoptApplication& app, const BvpProblem& problem,
-                                   int nodes, const Trajectory* guess,
-                                   std::chrono::steady_clock::time_point started);
+                                   int nodes, const Trajectory* guess, const Stopwatch& clock);
   /// Eq T20 on a converged grid: estimates its error against the next grid and, with
   /// mesh_refinement, refines until the estimate is within path_tol; returns the grid reported.
   std::unique_ptr<Grid> estimate_and_refine(Ipopt::IpoptApplication& app, const BvpProblem& problem,
-                                            std::unique_ptr<Grid> grid,
-                                            std::chrono::steady_clock::time_point started);
+                                            std::unique_ptr<Grid> grid, const Stopwatch& clock);
 
   struct IpoptState;  // the Ipopt applications, one per problem kind (Riemannian, no-slip),
                       // each made on its kind's first solve and kept: its set-up (option

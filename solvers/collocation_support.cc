@@ -87,7 +87,7 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const CollocationOptio
 bool IterationMonitor::after_iteration(int iteration, double constraint_violation) {
   iterations_ = iteration;
   if (problem_.on_iteration) problem_.on_iteration(iteration, constraint_violation);
-  timed_out_ = std::chrono::steady_clock::now() > deadline_;
+  timed_out_ = past(deadline_);
   return !timed_out_;
 }
 
@@ -138,22 +138,6 @@ void report_failed_evaluations(long failures, const Eigen::VectorXd& q, SolveSta
   }
   result.status = status;
   msg << what << " at q = (" << q.transpose() << ")";
-}
-
-Hermite::Hermite(double s, double h) {
-  const double s2 = s * s, s3 = s2 * s;
-  p[0] = 2 * s3 - 3 * s2 + 1;
-  p[1] = (s3 - 2 * s2 + s) * h;
-  p[2] = -2 * s3 + 3 * s2;
-  p[3] = (s3 - s2) * h;
-  dp[0] = (6 * s2 - 6 * s) / h;
-  dp[1] = 3 * s2 - 4 * s + 1;
-  dp[2] = (-6 * s2 + 6 * s) / h;
-  dp[3] = 3 * s2 - 2 * s;
-  ddp[0] = (12 * s - 6) / (h * h);
-  ddp[1] = (6 * s - 4) / h;
-  ddp[2] = (-12 * s + 6) / (h * h);
-  ddp[3] = (6 * s - 2) / h;
 }
 
 }  // namespace geo::collocation_support

@@ -7,9 +7,7 @@
 // transcription as Ipopt's TNLP and the steps of a solve that both kinds report alike.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
 #include <mutex>
 #include <ostream>
@@ -21,6 +19,7 @@
 
 #include "IpIpoptApplication.hpp"
 #include "IpTNLP.hpp"
+#include "core/hermite.h"
 #include "solvers/bvp_solver.h"
 #include "solvers/collocation.h"
 
@@ -45,7 +44,7 @@ std::mutex& ipopt_mutex();
 /// stops it, as User_Requested_Stop, on wall time too).
 class IterationMonitor {
  public:
-  IterationMonitor(const BvpProblem& problem, std::chrono::steady_clock::time_point deadline)
+  IterationMonitor(const BvpProblem& problem, SteadyClock::time_point deadline)
       : problem_(problem), deadline_(deadline) {}
   /// False when the solve must stop.
   bool after_iteration(int iteration, double constraint_violation);
@@ -54,7 +53,7 @@ class IterationMonitor {
 
  private:
   const BvpProblem& problem_;
-  std::chrono::steady_clock::time_point deadline_;
+  SteadyClock::time_point deadline_;
   int iterations_ = 0;
   bool timed_out_ = false;
 };
@@ -70,12 +69,8 @@ SolveStatus solve_status(Ipopt::ApplicationReturnStatus status, bool timed_out, 
                          const CollocationOptions& options, const char* infeasible_hint,
                          std::ostream& msg);
 
-/// Cubic Hermite basis on [0, 1] at s, scaled for an interval of length h: p(s) = h00 y0 +
-/// h10 h m0 + h01 y1 + h11 h m1, with its first two time derivatives.
-struct Hermite {
-  double p[4], dp[4], ddp[4];
-  Hermite(double s, double h);
-};
+/// The cubic Hermite basis of the interpolants (core/hermite.h).
+using Hermite = CubicHermite;
 
 /// A direct transcription as Ipopt's TNLP. Transcription (CollocationTranscription,
 /// NoSlipTranscription) lays node k's q_k out at node_offset(k) and provides the sizes,
@@ -94,8 +89,7 @@ class TranscriptionTnlp final : public Ipopt::TNLP {
 
   /// The transcription is made of `args`; Ipopt's iterations stop past `deadline`.
   template <class... Args>
-  TranscriptionTnlp(const BvpProblem& problem, std::chrono::steady_clock::time_point deadline,
-                    Args&&... args)
+  TranscriptionTnlp(const BvpProblem& problem, SteadyClock::time_point deadline, Args&&... args)
       : problem_(problem),
         monitor_(problem, deadline),
         nlp_(std::forward<Args>(args)...),
@@ -268,17 +262,16 @@ template <class Transcription>
 class IpoptSolve {
  public:
   /// Solves the transcription made of `args` with Ipopt on `app`, stopping past
-  /// options.max_time_s from `started`, and evaluates it afresh at the solution (max_defect()):
-  /// nlp() then holds the solution's values.
+  /// options.max_time_s from the solve's start (`clock`'s), and evaluates it afresh at the
+  /// solution (max_defect()): nlp() then holds the solution's values.
   template <class... Args>
   IpoptSolve(Ipopt::IpoptApplication& app, const BvpProblem& problem,
-             const CollocationOptions& options, std::chrono::steady_clock::time_point started,
-             Args&&... args)
+             const CollocationOptions& options, const Stopwatch& clock, Args&&... args)
       : problem_(problem),
         options_(options),
-        started_(started),
+        clock_(clock),
         tnlp_(new TranscriptionTnlp<Transcription>(
-            problem, solve_deadline(problem, started, options.max_time_s),
+            problem, solve_deadline(problem, clock, options.max_time_s),
             std::forward<Args>(args)...)) {
     {
       const std::lock_guard<std::mutex> lock(ipopt_mutex());
@@ -304,14 +297,13 @@ class IpoptSolve {
   }
 
   /// The rest of result: `message`, boundary_error (infinity without a solution),
-  /// rhs_evaluations, the statistics (sizes, max_defect, `objective`, Ipopt's status, iterations
-  /// and counters, `speed_drift`, and `extra_statistics`), solve_time_s and, at the problem's
-  /// t_samples, the trajectory `sample(nlp, x, t, trajectory)` of the solution x (when its
-  /// defects could be evaluated).
+  /// rhs_evaluations, statistics.collocation (`statistics` with the sizes, max_defect, Ipopt's
+  /// status, iterations and counters filled in: the kind sets objective, speed_drift and its
+  /// own fields), solve_time_s and, at the problem's t_samples, the trajectory
+  /// `sample(nlp, x, t, trajectory)` of the solution x (when its defects could be evaluated).
   template <class Sample>
-  void finish(double objective, double speed_drift,
-              std::initializer_list<std::pair<const std::string, double>> extra_statistics,
-              std::string message, const Sample& sample, BvpResult& result) {
+  void finish(CollocationStatistics statistics, std::string message, const Sample& sample,
+              BvpResult& result) {
     const Transcription& nlp = tnlp_->nlp();
     const std::vector<double>& x = tnlp_->solution();
     result.message = std::move(message);
@@ -324,24 +316,19 @@ class IpoptSolve {
       result.boundary_error = std::numeric_limits<double>::infinity();
     }
     result.rhs_evaluations = nlp.metric_evaluations();
-    result.statistics = {
-        {"nodes", nlp.nodes()},
-        {"variables", nlp.variables()},
-        {"constraints", nlp.constraints()},
-        {"jacobian_nonzeros", nlp.jacobian_nonzeros()},
-        {"hessian_nonzeros", nlp.hessian_nonzeros()},
-        {"max_defect", max_defect_},
-        {"objective", objective},
-        {"ipopt_iterations", result.iterations},
-        {"ipopt_status", static_cast<double>(ipopt_status_)},
-        {"constraint_evaluations", static_cast<double>(tnlp_->constraint_evaluations)},
-        {"jacobian_evaluations", static_cast<double>(tnlp_->jacobian_evaluations)},
-        {"hessian_evaluations", static_cast<double>(tnlp_->hessian_evaluations)},
-        {"speed_drift", speed_drift},
-    };
-    result.statistics.insert(extra_statistics);
-    result.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    statistics.nodes = nlp.nodes();
+    statistics.variables = nlp.variables();
+    statistics.constraints = nlp.constraints();
+    statistics.jacobian_nonzeros = nlp.jacobian_nonzeros();
+    statistics.hessian_nonzeros = nlp.hessian_nonzeros();
+    statistics.max_defect = max_defect_;
+    statistics.ipopt_iterations = result.iterations;
+    statistics.ipopt_status = static_cast<int>(ipopt_status_);
+    statistics.constraint_evaluations = tnlp_->constraint_evaluations;
+    statistics.jacobian_evaluations = tnlp_->jacobian_evaluations;
+    statistics.hessian_evaluations = tnlp_->hessian_evaluations;
+    result.statistics.collocation = statistics;
+    result.solve_time_s = clock_.elapsed_s();
 
     if (!problem_.t_samples.empty()) {
       if (std::isfinite(max_defect_)) {
@@ -355,7 +342,7 @@ class IpoptSolve {
  private:
   const BvpProblem& problem_;
   const CollocationOptions& options_;
-  std::chrono::steady_clock::time_point started_;
+  Stopwatch clock_;  // the solve's start
   Ipopt::SmartPtr<TranscriptionTnlp<Transcription>> tnlp_;
   Ipopt::ApplicationReturnStatus ipopt_status_ = Ipopt::Internal_Error;
   double max_defect_ = std::numeric_limits<double>::infinity();

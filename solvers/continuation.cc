@@ -1,7 +1,6 @@
 #include "solvers/continuation.h"
 
 #include <algorithm>
-#include <chrono>
 #include <sstream>
 
 #include "metrics/homotopy.h"
@@ -54,12 +53,8 @@ std::unique_ptr<BvpSolver> Continuation::from_params(Params& params, int dof,
 }
 
 BvpResult Continuation::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
-  const auto deadline = solve_deadline(problem, started, options_.max_time_s);
-  const auto out_of_time = [&] { return std::chrono::steady_clock::now() > deadline; };
+  const Stopwatch clock;
+  const SteadyClock::time_point deadline = solve_deadline(problem, clock, options_.max_time_s);
   BvpResult result;
   std::string error;
   if (!problem.IsValid(&error) || !options_.IsValid(&error)) {
@@ -110,7 +105,7 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
     result.rhs_evaluations += r.rhs_evaluations;
   };
   while (s < 1.0) {
-    const bool timed_out = out_of_time();
+    const bool timed_out = past(deadline);
     if (accepted + rejected >= options_.max_steps || timed_out) {
       std::ostringstream msg;
       msg << "continuation stopped at s = " << s << " after " << accepted + rejected << " steps ("
@@ -173,10 +168,9 @@ BvpResult Continuation::solve(const BvpProblem& problem) {
         << " steps (" << rejected << " rejected); " << result.message;
     result.message = msg.str();
   }
-  result.statistics["continuation_steps"] = accepted;
-  result.statistics["rejected_steps"] = rejected;
-  result.statistics["final_s"] = s;
-  result.solve_time_s = elapsed();
+  result.statistics.continuation = ContinuationStatistics{
+      .continuation_steps = accepted, .rejected_steps = rejected, .final_s = s};
+  result.solve_time_s = clock.elapsed_s();
   return result;
 }
 

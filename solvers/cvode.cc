@@ -144,21 +144,23 @@ struct Cvode::Callbacks {
 #endif
 };
 
+std::optional<OptionError> CvodeOptions::Check() const {
+  if (!(rtol > 0.0 && rtol < 1.0))
+    return option_error("rtol", "expected a number in (0, 1), got ", rtol);
+  if (!(atol > 0.0 && std::isfinite(atol)))
+    return option_error("atol", "expected a positive number, got ", atol);
+  if (max_steps < 1)
+    return option_error("max_steps", "expected a positive integer, got ", max_steps);
+  if (!(max_step >= 0.0 && std::isfinite(max_step)))
+    return option_error("max_step", "expected a non-negative number (0 for no limit), got ",
+                        max_step);
+  return std::nullopt;
+}
+
 bool CvodeOptions::IsValid(std::string* error) const {
-  std::ostringstream msg;
-  if (!(rtol > 0.0 && rtol < 1.0)) {
-    msg << "rtol: expected a number in (0, 1), got " << rtol;
-  } else if (!(atol > 0.0 && std::isfinite(atol))) {
-    msg << "atol: expected a positive number, got " << atol;
-  } else if (max_steps < 1) {
-    msg << "max_steps: expected a positive integer, got " << max_steps;
-  } else if (!(max_step >= 0.0 && std::isfinite(max_step))) {
-    msg << "max_step: expected a non-negative number (0 for no limit), got " << max_step;
-  } else {
-    return true;
-  }
-  if (error != nullptr) *error = msg.str();
-  return false;
+  const std::optional<OptionError> e = Check();
+  if (e && error != nullptr) *error = e->text();
+  return !e;
 }
 
 Cvode::Cvode(const CvodeOptions& options) : options_(options) {}
@@ -176,11 +178,7 @@ std::unique_ptr<Integrator> Cvode::from_params(Params& params) {
   o.atol = params.bounded("atol", o.atol, kMinTol, kMaxTol);
   o.max_steps = params.integer("max_steps", static_cast<int>(o.max_steps), 1, 10000000);
   o.max_step = params.number("max_step", o.max_step);
-  std::string error;
-  if (!o.IsValid(&error)) {
-    const size_t colon = error.find(':');
-    throw ConfigError(params.field(error.substr(0, colon)), error.substr(colon + 2));
-  }
+  throw_if(o.Check(), params);
   return std::make_unique<Cvode>(o);
 }
 
@@ -274,136 +272,220 @@ bool Cvode::collect_counters(int k, IntegrationResult& result, std::string& mess
   return ok;
 }
 
+/// One integrate() call, in the steps of Ceres' minimizer loop: start(), then
+/// step_and_check_if_can_continue() until it returns false, then finish(). A step that ends the
+/// call sets the status and the message (fail()) and returns false, as does the last output,
+/// which collects CVODE's counters (reach_end()).
+class Cvode::Run {
+ public:
+  Run(Cvode& cvode, OdeSystem& ode, std::span<const double> t_out, VecOut y, OdeObserver* observer)
+      : cvode_(cvode),
+        ode_(ode),
+        t_out_(t_out),
+        y_(y),
+        observer_(observer),
+        n_(ode.dimension()),
+        k_(ode.sensitivity_count()),
+        m_(ode.base_dimension()) {
+    result_.t_reached = t_out.empty() ? 0.0 : t_out.front();
+  }
+
+  /// Checks the arguments, makes the CVODE instance fit, re-initialises it at y(t0) and reports
+  /// the outputs at t0.
+  bool start() {
+    if (!accept_call()) return false;
+    cvode_.ode_ = &ode_;
+    cvode_.rhs_calls_ = 0;
+    cvode_.non_finite_ = false;
+    cvode_.last_error_.clear();
+    if (cvode_.y_full_.size() < n_) {  // grows only: alternating system sizes do not reallocate
+      cvode_.y_full_.resize(n_);
+      cvode_.ydot_full_.resize(n_);
+    }
+    std::string setup_error;
+    if (!cvode_.prepare(m_, k_, setup_error))
+      return fail(IntegrationStatus::kStepFailed, setup_error);
+    in_ = cvode_.instance_.get();
+    mem_ = in_->mem.get();
+    t0_ = t_out_.front();
+    t1_ = t_out_.back();
+    t_reached_ = t0_;
+    if (!reinitialize()) return false;
+    if (observer_ == nullptr) {
+      next_ = t_out_.size() - 1;  // no intermediate output: straight to the end
+      return true;
+    }
+    for (; next_ < t_out_.size() && t_out_[next_] <= t0_; ++next_) {
+      if (!record_output(next_, t_out_[next_])) return false;
+    }
+    return true;
+  }
+
+  /// Integrates to the next output time and reports the solution there; false when that failed
+  /// or was the last output.
+  bool step_and_check_if_can_continue() {
+    const double tout = t_out_[next_];
+    if (tout > t_reached_ && !advance_to(tout)) return false;
+    if (observer_ != nullptr && !record_output(next_, tout)) return false;
+    if (++next_ < t_out_.size()) return true;
+    reach_end();
+    return false;
+  }
+
+  IntegrationResult finish() { return std::move(result_); }
+
+ private:
+  /// The result of a call that cannot start (sundials::reject_call) into result_; false then.
+  bool accept_call() {
+    std::string size_error;
+    if (y_.size() != n_ || m_ * (k_ + 1) != n_ || m_ < 1) {
+      std::ostringstream msg;
+      msg << "cvode: state of size " << y_.size() << " for a system of dimension " << n_ << " with "
+          << k_ << " sensitivities";
+      size_error = msg.str();
+    }
+    if (std::optional<IntegrationResult> rejected =
+            sundials::reject_call("cvode", t_out_, size_error, y_)) {
+      result_ = std::move(*rejected);
+      return false;
+    }
+    return true;
+  }
+
+  /// CVODE (and the sensitivities, or their absence) re-initialised at (t0, y), to stop at t1,
+  /// with the system's Jacobian when it has one.
+  bool reinitialize() {
+    view(in_->x.get()) = y_.head(m_);
+    for (int i = 0; i < k_; ++i) view(in_->s.get()[i]) = y_.segment((i + 1) * m_, m_);
+    int flag = CVodeReInit(mem_, t0_, in_->x.get());
+    if (flag != CV_SUCCESS) return setup_failed("CVodeReInit", flag);
+    if (k_ > 0) {
+      if ((flag = CVodeSensReInit(mem_, kCorrector, in_->s.get())) != CV_SUCCESS)
+        return setup_failed("CVodeSensReInit", flag);
+    } else if (in_->k > 0) {
+      if ((flag = CVodeSensToggleOff(mem_)) != CV_SUCCESS)
+        return setup_failed("CVodeSensToggleOff", flag);
+    }
+    if ((flag = CVodeSetStopTime(mem_, t1_)) != CV_SUCCESS)
+      return setup_failed("CVodeSetStopTime", flag);
+    if ((flag = CVodeSetJacFn(mem_, ode_.has_jacobian() ? &Callbacks::jacobian : nullptr)) !=
+        CV_SUCCESS)
+      return setup_failed("CVodeSetJacFn", flag);
+    return true;
+  }
+
+  /// CVODE's steps up to tout (interpolated there), then y = (x, s_1..s_k) at tout.
+  bool advance_to(double tout) {
+    int flag = CVode(mem_, tout, in_->x.get(), &t_reached_, CV_NORMAL);
+    result_.t_reached = t_reached_;
+    if (flag < 0) return integration_failed(flag);
+    y_.head(m_) = view(in_->x.get());
+    if (k_ > 0) {
+      double t_sens = 0.0;
+      if ((flag = CVodeGetSens(mem_, &t_sens, in_->s.get())) != CV_SUCCESS)
+        return setup_failed("CVodeGetSens", flag);
+      copy_sensitivities();
+    }
+    if (!y_.allFinite()) {
+      std::ostringstream text;
+      text << "state became non-finite at t = " << t_reached_;
+      return fail(IntegrationStatus::kNonFinite, text.str());
+    }
+    return true;
+  }
+
+  /// CVODE's failure `flag` as a status and message naming it and the time reached; y the
+  /// state reached (the last successful step), for callers that inspect it.
+  bool integration_failed(int flag) {
+    std::ostringstream text;
+    IntegrationStatus status =
+        is_rhs_failure(flag) ? IntegrationStatus::kRhsFailed : IntegrationStatus::kStepFailed;
+    if (cvode_.non_finite_) {
+      status = IntegrationStatus::kNonFinite;
+      text << "state or right-hand side became non-finite at t = " << cvode_.non_finite_t_ << "; ";
+    }
+    text << "CVODE failed at t = " << t_reached_ << ": " << flag_name(flag);
+    if (flag == CV_TOO_MUCH_WORK) {
+      text << " (max_steps " << cvode_.options_.max_steps << " reached)";
+    } else if (!cvode_.last_error_.empty()) {
+      text << " (" << cvode_.last_error_ << ")";
+    }
+    y_.head(m_) = view(in_->x.get());
+    if (k_ > 0 && CVodeGetSensDky(mem_, t_reached_, 0, in_->s.get()) == CV_SUCCESS) {
+      copy_sensitivities();
+    }
+    std::string ignored;  // the failure itself is the message
+    cvode_.collect_counters(k_, result_, ignored);
+    return fail(status, text.str());
+  }
+
+  void copy_sensitivities() {
+    for (int i = 0; i < k_; ++i) y_.segment((i + 1) * m_, m_) = view(in_->s.get()[i]);
+  }
+
+  /// Output `index` at t: y with ẏ from the system's rhs, to the observer.
+  bool record_output(size_t index, double t) {
+    auto ydot = cvode_.ydot_full_.head(n_);
+    if (sundials::report_output(ode_, *observer_, static_cast<int>(index), t, y_, ydot,
+                                cvode_.rhs_calls_, result_)) {
+      return true;
+    }
+    return stop();
+  }
+
+  /// The last output reported: CVODE's counters, the evaluations and t1 into the result.
+  void reach_end() {
+    std::string unavailable;
+    if (!cvode_.collect_counters(k_, result_, unavailable)) {
+      fail(IntegrationStatus::kStepFailed, "CVODE statistics unavailable: " + unavailable);
+      return;
+    }
+    result_.t_reached = t_reached_;
+    stop();
+  }
+
+  /// A checked SUNDIALS call that returned `flag`.
+  bool setup_failed(const char* what, int flag) {
+    return fail(IntegrationStatus::kStepFailed,
+                sundials::setup_failure("CVODE", what, flag_name(flag), cvode_.last_error_));
+  }
+
+  bool fail(IntegrationStatus status, std::string message) {
+    result_.status = status;
+    result_.message = std::move(message);
+    return stop();
+  }
+
+  /// Ends the call (the status is set): its evaluations counted, the system released; false.
+  bool stop() {
+    result_.rhs_evaluations = cvode_.rhs_calls_;
+    cvode_.ode_ = nullptr;
+    return false;
+  }
+
+  Cvode& cvode_;
+  OdeSystem& ode_;
+  const std::span<const double> t_out_;
+  VecOut y_;  // y = (x, s_1..s_k) at the last output
+  OdeObserver* const observer_;
+  const int n_, k_, m_;  // dimension, sensitivities, base dimension
+  IntegrationResult result_;
+
+  Instance* in_ = nullptr;
+  void* mem_ = nullptr;  // in_'s CVODE memory
+  double t0_ = 0.0, t1_ = 0.0;
+  double t_reached_ = 0.0;  // CVODE's time
+  size_t next_ = 0;         // the first output not yet reported
+};
+
 IntegrationResult Cvode::integrate(OdeSystem& ode, std::span<const double> t_out, VecOut y,
                                    OdeObserver* observer) {
-  IntegrationResult result;
-  result.t_reached = t_out.empty() ? 0.0 : t_out.front();
-  const int n = ode.dimension(), k = ode.sensitivity_count(), m = ode.base_dimension();
-  std::string size_error;
-  if (y.size() != n || m * (k + 1) != n || m < 1) {
-    std::ostringstream msg;
-    msg << "cvode: state of size " << y.size() << " for a system of dimension " << n << " with "
-        << k << " sensitivities";
-    size_error = msg.str();
-  }
-  if (std::optional<IntegrationResult> rejected =
-          sundials::reject_call("cvode", t_out, size_error, y)) {
-    return std::move(*rejected);
-  }
-
-  ode_ = &ode;
-  rhs_calls_ = 0;
-  non_finite_ = false;
-  last_error_.clear();
-  if (y_full_.size() < n) {  // grows only: alternating system sizes do not reallocate
-    y_full_.resize(n);
-    ydot_full_.resize(n);
-  }
-  const auto failed = [&](IntegrationStatus status, std::string message) {
-    result.status = status;
-    result.message = std::move(message);
-    result.rhs_evaluations = rhs_calls_;
-    ode_ = nullptr;
-    return result;
-  };
-  std::string setup_error;
-  if (!prepare(m, k, setup_error)) return failed(IntegrationStatus::kStepFailed, setup_error);
-
-  Instance& in = *instance_;
-  void* mem = in.mem.get();
-  const double t0 = t_out.front(), t1 = t_out.back();
-  auto x = view(in.x.get());
-  x = y.head(m);
-  for (int i = 0; i < k; ++i) view(in.s.get()[i]) = y.segment((i + 1) * m, m);
-
-  const auto setup_failed = [&](const char* what, int flag) {
-    return failed(IntegrationStatus::kStepFailed,
-                  sundials::setup_failure("CVODE", what, flag_name(flag), last_error_));
-  };
-  int flag = CVodeReInit(mem, t0, in.x.get());
-  if (flag != CV_SUCCESS) return setup_failed("CVodeReInit", flag);
-  if (k > 0) {
-    if ((flag = CVodeSensReInit(mem, kCorrector, in.s.get())) != CV_SUCCESS)
-      return setup_failed("CVodeSensReInit", flag);
-  } else if (in.k > 0) {
-    if ((flag = CVodeSensToggleOff(mem)) != CV_SUCCESS)
-      return setup_failed("CVodeSensToggleOff", flag);
-  }
-  if ((flag = CVodeSetStopTime(mem, t1)) != CV_SUCCESS)
-    return setup_failed("CVodeSetStopTime", flag);
-  if ((flag = CVodeSetJacFn(mem, ode.has_jacobian() ? &Callbacks::jacobian : nullptr)) !=
-      CV_SUCCESS)
-    return setup_failed("CVodeSetJacFn", flag);
-
-  // y = (x, s_1..s_k) at the current output; ẏ from the system's rhs for the observer.
-  auto ydot = ydot_full_.head(n);
-  const auto report = [&](size_t index, double t) {
-    return sundials::report_output(ode, *observer, static_cast<int>(index), t, y, ydot, rhs_calls_,
-                                   result);
-  };
-
-  size_t next = 0;
-  if (observer != nullptr) {
-    for (; next < t_out.size() && t_out[next] <= t0; ++next) {
-      if (!report(next, t_out[next])) return failed(result.status, result.message);
+  Run run(*this, ode, t_out, y, observer);
+  if (run.start()) {
+    while (run.step_and_check_if_can_continue()) {
     }
-  } else {
-    next = t_out.size() - 1;  // no intermediate output: straight to the end
   }
-  double t_reached = t0;
-  while (next < t_out.size()) {
-    const double tout = t_out[next];
-    if (tout > t_reached) {
-      flag = CVode(mem, tout, in.x.get(), &t_reached, CV_NORMAL);
-      result.t_reached = t_reached;
-      if (flag < 0) {
-        std::ostringstream text;
-        IntegrationStatus status =
-            is_rhs_failure(flag) ? IntegrationStatus::kRhsFailed : IntegrationStatus::kStepFailed;
-        if (non_finite_) {
-          status = IntegrationStatus::kNonFinite;
-          text << "state or right-hand side became non-finite at t = " << non_finite_t_ << "; ";
-        }
-        text << "CVODE failed at t = " << t_reached << ": " << flag_name(flag);
-        if (flag == CV_TOO_MUCH_WORK) {
-          text << " (max_steps " << options_.max_steps << " reached)";
-        } else if (!last_error_.empty()) {
-          text << " (" << last_error_ << ")";
-        }
-        // The state reached (the last successful step), for callers that inspect it.
-        y.head(m) = x;
-        if (k > 0 && CVodeGetSensDky(mem, t_reached, 0, in.s.get()) == CV_SUCCESS) {
-          for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(in.s.get()[i]);
-        }
-        std::string ignored;  // the failure itself is the message
-        collect_counters(k, result, ignored);
-        return failed(status, text.str());
-      }
-      y.head(m) = x;
-      if (k > 0) {
-        double t_sens = 0.0;
-        if ((flag = CVodeGetSens(mem, &t_sens, in.s.get())) != CV_SUCCESS)
-          return setup_failed("CVodeGetSens", flag);
-        for (int i = 0; i < k; ++i) y.segment((i + 1) * m, m) = view(in.s.get()[i]);
-      }
-      if (!y.allFinite()) {
-        std::ostringstream text;
-        text << "state became non-finite at t = " << t_reached;
-        return failed(IntegrationStatus::kNonFinite, text.str());
-      }
-    }
-    if (observer != nullptr && !report(next, tout)) return failed(result.status, result.message);
-    ++next;
-  }
-
-  std::string unavailable;
-  if (!collect_counters(k, result, unavailable)) {
-    return failed(IntegrationStatus::kStepFailed, "CVODE statistics unavailable: " + unavailable);
-  }
-  result.rhs_evaluations = rhs_calls_;
-  result.t_reached = t_reached;
-  ode_ = nullptr;
-  return result;
+  return run.finish();
 }
 
 }  // namespace geo

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
 
+#include "core/option_error.h"
 #include "solvers/integrator.h"
 
 namespace geo {
@@ -19,7 +21,9 @@ struct CvodeOptions {
   long max_steps = 100000;         ///< internal steps per integrate() call at most
   double max_step = 0.0;           ///< largest step size; 0 for no limit
 
-  /// True when every option is in range; otherwise false with `error` naming the option.
+  /// The first option out of range, if any.
+  std::optional<OptionError> Check() const;
+  /// True when every option is in range; otherwise false with `error` = "field: message".
   bool IsValid(std::string* error) const;
 };
 
@@ -59,6 +63,7 @@ class Cvode final : public Integrator {
  private:
   struct Callbacks;  // the SUNDIALS callbacks, with user_data = this
   struct Instance;   // one CVODES memory with its vectors, matrix and linear solver
+  class Run;         // one integrate() call, in named steps (solvers/cvode.cc)
 
   /// Makes `instance_` fit (base dimension m, k sensitivities); false with `message` on failure.
   bool prepare(int m, int k, std::string& message);

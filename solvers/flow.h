@@ -1,10 +1,10 @@
 #pragma once
 
-#include <chrono>
 #include <memory>
 
 #include <Eigen/Core>
 
+#include "core/stopwatch.h"
 #include "metrics/metric.h"
 #include "solvers/integrator.h"
 
@@ -61,7 +61,7 @@ class ShootingFlow : public OdeSystem {
   void clear_singularity() { singular_ = false; }
   /// The evaluations fail (rhs() returns −1) once `deadline` has passed, so that a wall-time
   /// limit also ends an integration in progress; timed_out() then says so.
-  void set_deadline(std::chrono::steady_clock::time_point deadline) {
+  void set_deadline(SteadyClock::time_point deadline) {
     deadline_ = deadline;
     timed_out_ = false;
   }
@@ -78,7 +78,7 @@ class ShootingFlow : public OdeSystem {
   bool past_deadline() {
     if (timed_out_) return true;
     if ((++clock_calls_ & 31U) != 0U) return false;
-    timed_out_ = std::chrono::steady_clock::now() > deadline_;
+    timed_out_ = past(deadline_);
     return timed_out_;
   }
 
@@ -92,7 +92,7 @@ class ShootingFlow : public OdeSystem {
   bool singular_ = false;
   bool timed_out_ = false;
   unsigned clock_calls_ = 0;
-  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  SteadyClock::time_point deadline_ = SteadyClock::time_point::max();
   double singular_t_ = 0.0;
   Eigen::VectorXd singular_q_;
 };

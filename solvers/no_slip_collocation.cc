@@ -9,6 +9,7 @@
 #include <string>
 
 #include "IpIpoptApplication.hpp"
+#include "core/finite_difference.h"
 #include "solvers/collocation_support.h"
 
 namespace geo {
@@ -323,8 +324,7 @@ bool NoSlipTranscription::add_energy_hessian(const double* q, const double* u, c
   q_shift_ = Eigen::Map<const Eigen::VectorXd>(q, n_);
   for (int i = 0; i < n_; ++i) {
     const double qi = q_shift_[i];
-    const double step =
-        std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(qi));
+    const double step = central_difference_step(qi);
     q_shift_[i] = qi + step;
     if (!jet(q_shift_.data(), u, plus_)) return false;
     q_shift_[i] = qi - step;
@@ -500,15 +500,14 @@ void sample(const NoSlipTranscription& nlp, const std::vector<double>& x,
 }  // namespace
 
 BvpResult solve_no_slip(const BvpProblem& problem, const CollocationOptions& options,
-                        Ipopt::IpoptApplication& app,
-                        std::chrono::steady_clock::time_point started) {
+                        Ipopt::IpoptApplication& app, const Stopwatch& clock) {
   BvpResult result;
   // Ipopt relaxes every bound by bound_relax_factor (1e-8 relative) and projects the solution
   // back onto the original bounds at the end: where a joint limit is active that moves a node
   // by up to 1e-8 and breaks its defects by as much, above tol. Limits are routinely active
   // here (unlike the Riemannian square system, which a limit can only make infeasible).
   app.Options()->SetNumericValue("bound_relax_factor", 0.0);
-  collocation_support::IpoptSolve<NoSlipTranscription> ipopt(app, problem, options, started,
+  collocation_support::IpoptSolve<NoSlipTranscription> ipopt(app, problem, options, clock,
                                                              *problem.metric, *problem.no_slip,
                                                              options.nodes, options.scheme);
   std::ostringstream msg;
@@ -539,12 +538,15 @@ BvpResult solve_no_slip(const BvpProblem& problem, const CollocationOptions& opt
 
   const auto& tnlp = ipopt.tnlp();
   const double energy = evaluated ? nlp.objective() : tnlp.objective;
-  ipopt.finish(energy, speed_drift,
-               {{"energy", energy},
-                {"objective_evaluations", static_cast<double>(tnlp.objective_evaluations)},
-                {"gradient_evaluations", static_cast<double>(tnlp.gradient_evaluations)},
-                {"nonfinite_evaluations", static_cast<double>(nlp.nonfinite_evaluations())}},
-               msg.str(), sample, result);
+  ipopt.finish(
+      {.objective = energy,
+       .speed_drift = speed_drift,
+       .no_slip =
+           NoSlipCollocationStatistics{.energy = energy,
+                                       .objective_evaluations = tnlp.objective_evaluations,
+                                       .gradient_evaluations = tnlp.gradient_evaluations,
+                                       .nonfinite_evaluations = nlp.nonfinite_evaluations()}},
+      msg.str(), sample, result);
   return result;
 }
 

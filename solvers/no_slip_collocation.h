@@ -1,6 +1,5 @@
 #pragma once
 
-#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -213,7 +212,6 @@ class NoSlipTranscription {
 /// the drive under the interpolated controls, not the derivative of the interpolant of q: the
 /// two differ by the discretisation error.)
 BvpResult solve_no_slip(const BvpProblem& problem, const CollocationOptions& options,
-                        Ipopt::IpoptApplication& app,
-                        std::chrono::steady_clock::time_point started);
+                        Ipopt::IpoptApplication& app, const Stopwatch& clock);
 
 }  // namespace geo

@@ -9,7 +9,7 @@ namespace geo {
 /// The classical fourth-order Runge–Kutta method with `steps` equal steps over the interval
 /// (the paper's "Runge-Kutta fourth step"). Global error O(h⁴), h = (t1 − t0) / steps.
 /// Output times that fall between steps are filled by cubic Hermite interpolation of the step
-/// ends (y, F), an O(h⁴) dense output, and F is evaluated there.
+/// ends (y, F) (core/hermite.h), an O(h⁴) dense output, and F is evaluated there.
 class Rk4 final : public Integrator {
  public:
   explicit Rk4(int steps) : steps_(steps) {}
@@ -29,8 +29,11 @@ class Rk4 final : public Integrator {
   int order() const override { return 4; }
 
  private:
+  class Run;  // one integrate() call, in named steps (solvers/rk4.cc)
+
   int steps_;
-  // Workspace, sized on first use.
+  // Workspace, sized on first use: the stages (k1_ and f_next_ hold F at a step's start and
+  // end, swapped after each step), the next state, a stage's state and the dense output.
   Eigen::VectorXd k1_, k2_, k3_, k4_, y_next_, f_next_, stage_, y_dense_, f_dense_;
 };
 

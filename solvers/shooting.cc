@@ -1,7 +1,6 @@
 #include "solvers/shooting.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -9,6 +8,7 @@
 
 #include <Eigen/LU>
 
+#include "core/finite_difference.h"
 #include "metrics/christoffel.h"
 #include "solvers/no_slip_flow.h"
 
@@ -189,8 +189,7 @@ bool ShootingSystem::shoot_finite_difference(int j, VecIn z, VecIn x) {
   // balance the O(h²) truncation error against round-off; q_0 = q_start is not an unknown.
   const int rows = j + 1 < S_ ? 2 * n_ : n_;
   for (int k = j == 0 ? n_ : 0; k < 2 * n_; ++k) {
-    const double h =
-        std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(x[k]));
+    const double h = central_difference_step(x[k]);
     x_plus_ = x;
     x_plus_[k] = x[k] + h;
     if (!shoot(j, x_plus_, false, x_minus_)) return false;
@@ -383,7 +382,7 @@ bool ShootingSystem::sample(VecIn z, Trajectory& out) {
   return true;
 }
 
-void ShootingSystem::set_deadline(std::chrono::steady_clock::time_point deadline) {
+void ShootingSystem::set_deadline(SteadyClock::time_point deadline) {
   for (ShootingFlow* flow : {sensitive_v_.get(), sensitive_x_.get(), plain_.get()})
     flow->set_deadline(deadline);
 }
@@ -473,12 +472,12 @@ namespace {
 class NewtonShooting {
  public:
   NewtonShooting(const BvpProblem& problem, const ShootingOptions& options, Integrator& integrator,
-                 std::chrono::steady_clock::time_point started)
+                 const Stopwatch& clock)
       : problem_(problem),
         options_(options),
         integrator_(integrator),
-        started_(started),
-        deadline_(solve_deadline(problem, started, options.max_time_s)),
+        clock_(clock),
+        deadline_(solve_deadline(problem, clock, options.max_time_s)),
         n_(problem.metric->dimension()),
         system_(problem, integrator, options.segments, options.jacobian),
         S_(system_.segments()),
@@ -539,7 +538,7 @@ class NewtonShooting {
       finish(SolveStatus::kMaxIterations, summary("iteration cap reached"));
       return false;
     }
-    if (std::chrono::steady_clock::now() > deadline_) {
+    if (past(deadline_)) {
       finish(SolveStatus::kTimeLimit, summary("time limit reached"));
       return false;
     }
@@ -630,7 +629,7 @@ class NewtonShooting {
       return;
     std::unique_ptr<Integrator> halved = integrator_.halved_step();
     if (halved == nullptr) return;  // adaptive: its error is controlled by rtol and atol
-    const auto estimate_started = std::chrono::steady_clock::now();
+    const Stopwatch estimate_clock;
     std::string why;
     if (!have_jacobian_ && !system_.evaluate(z_, R_, true)) why = system_.message;
     const double estimate = why.empty() ? error_estimate(*halved, why) : -1.0;
@@ -641,7 +640,7 @@ class NewtonShooting {
                                                                   : SolveStatus::kInaccurate;
       msg << "; but its error could not be estimated (the shot with half the step: " << why << ")";
     } else {
-      result_.statistics["error_estimate"] = estimate;
+      result_.statistics.error_estimate = estimate;
       msg << ", error estimate " << estimate;
       if (estimate > options_.path_tol) {
         result_.status = SolveStatus::kInaccurate;
@@ -651,8 +650,7 @@ class NewtonShooting {
       }
     }
     result_.message += msg.str();
-    result_.solve_time_s +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - estimate_started).count();
+    result_.solve_time_s += estimate_clock.elapsed_s();
   }
 
   BvpResult& result() { return result_; }
@@ -672,18 +670,16 @@ class NewtonShooting {
     }
     result_.message = std::move(message);
     result_.rhs_evaluations = system_.rhs_evaluations;
-    result_.statistics = {
-        {"segments", static_cast<double>(S_)},
-        {"max_continuity_defect", S_ == 1 ? 0.0 : defect_},
-        {"integrations", static_cast<double>(system_.integrations)},
-        // Summed over the segments: a fixed-step integrator takes S·steps per shot.
-        {"integrator_steps", static_cast<double>(system_.integrator_steps)},
-        {"jacobian_evaluations", static_cast<double>(system_.jacobian_evaluations)},
-        {"error_test_failures", static_cast<double>(system_.error_test_failures)},
-        {"nonlinear_solver_failures", static_cast<double>(system_.nonlinear_solver_failures)},
+    result_.statistics.shooting = ShootingStatistics{
+        .segments = S_,
+        .max_continuity_defect = S_ == 1 ? 0.0 : defect_,
+        .integrations = system_.integrations,
+        .integrator_steps = system_.integrator_steps,
+        .jacobian_evaluations = system_.jacobian_evaluations,
+        .error_test_failures = system_.error_test_failures,
+        .nonlinear_solver_failures = system_.nonlinear_solver_failures,
     };
-    result_.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    result_.solve_time_s = clock_.elapsed_s();
   }
 
   /// "converged after 3 Newton iterations, boundary error 1e-13[, continuity defect 2e-14]"
@@ -762,7 +758,8 @@ class NewtonShooting {
   const BvpProblem& problem_;
   const ShootingOptions& options_;
   Integrator& integrator_;
-  std::chrono::steady_clock::time_point started_, deadline_;
+  Stopwatch clock_;  // the solve's start
+  SteadyClock::time_point deadline_;
   int n_;
   ShootingSystem system_;
   int S_, N_;
@@ -787,7 +784,7 @@ class NewtonShooting {
 }  // namespace
 
 BvpResult Shooting::solve(const BvpProblem& problem) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   std::string error;
   if (!problem.IsValid(&error) || !options_.IsValid(problem.metric->dimension(), &error)) {
     BvpResult result;
@@ -795,7 +792,7 @@ BvpResult Shooting::solve(const BvpProblem& problem) {
     result.message = error;
     return result;
   }
-  NewtonShooting run(problem, options_, *integrator_, started);
+  NewtonShooting run(problem, options_, *integrator_, clock);
   if (run.start()) {
     while (run.finalize_iteration_and_check_if_can_continue()) {
       if (!run.newton_direction() || !run.line_search()) break;

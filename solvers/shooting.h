@@ -1,6 +1,5 @@
 #pragma once
 
-#include <chrono>
 #include <optional>
 #include <span>
 #include <vector>
@@ -113,7 +112,7 @@ class ShootingSystem {
 
   /// Every flow's evaluations fail past `deadline` (ShootingFlow::set_deadline); a shot that
   /// ran out of time then fails with kTimeLimit.
-  void set_deadline(std::chrono::steady_clock::time_point deadline);
+  void set_deadline(SteadyClock::time_point deadline);
   /// Whether an evaluation since the last set_deadline() found the deadline passed.
   bool timed_out() const;
 

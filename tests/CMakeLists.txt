@@ -1,4 +1,10 @@
 # Unit and end-to-end tests; every test asserts mathematics or the documented CLI contract.
+# The sanitizer build (GEO_SANITIZE, docs/hardening.md) compiles the tests at -O0: in less than
+# half the time of -O1, while what they exercise is mostly the library, kept at -O1.
+if(GEO_SANITIZE)
+  add_compile_options(-O0)
+endif()
+
 # Every tests/test_*.cc but the three special binaries below goes into geo_tests.
 file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
 list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
@@ -21,13 +27,19 @@ set_source_files_properties(test_reference.cc PROPERTIES
 # the binaries that count, never into geo_tests.
 add_library(geo_allocation_counter OBJECT allocation_counter.cc)
 target_compile_options(geo_allocation_counter PRIVATE ${GEO_WARNINGS})
+if(GEO_SANITIZE)
+  # ASan owns malloc: no replacement allocator there (allocation_counter.cc, docs/hardening.md).
+  target_compile_definitions(geo_allocation_counter PUBLIC GEO_NO_ALLOCATION_COUNTER)
+endif()
 
-# The hot loops do not allocate.
-add_executable(geo_alloc_tests test_allocation.cc)
-target_link_libraries(geo_alloc_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
-  GTest::gtest_main)
-target_compile_options(geo_alloc_tests PRIVATE ${GEO_WARNINGS})
-gtest_discover_tests(geo_alloc_tests)
+# The hot loops do not allocate (not in the sanitizer build, which cannot count).
+if(NOT GEO_SANITIZE)
+  add_executable(geo_alloc_tests test_allocation.cc)
+  target_link_libraries(geo_alloc_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
+    GTest::gtest_main)
+  target_compile_options(geo_alloc_tests PRIVATE ${GEO_WARNINGS})
+  gtest_discover_tests(geo_alloc_tests)
+endif()
 
 # The conformance suite (conformance.h): every robot × metric the product ships, one line each in
 # test_conformance.cc, against the identities of metrics/metric.h. Its own binary because one of
@@ -56,14 +68,19 @@ gtest_discover_tests(geo_cli_tests)
 # The library as another project uses it (tests/consumer: the paper's arm, a shooting solve
 # checked against the closed form): from the installed package (`cmake --install` into
 # consumer/find_package/prefix under this build, then find_package(geodesic)), and through
-# add_subdirectory (which compiles the library a second time; only the consumer is built).
+# add_subdirectory (which compiles the library a second time; only the consumer is built, and
+# without optimisation: build type None, no flags, compiles in about half the time of Release).
 string(REPLACE ";" ":" GEO_CONSUMER_PREFIX_PATH "${CMAKE_PREFIX_PATH}")
 foreach(mode find_package add_subdirectory)
+  set(build_type ${CMAKE_BUILD_TYPE})
+  if(mode STREQUAL "add_subdirectory")
+    set(build_type None)
+  endif()
   add_test(NAME consumer_${mode}
            COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DWORK=${PROJECT_BINARY_DIR}/consumer/${mode}
                    -DSOURCE=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
                    -DPREFIX_PATH=${GEO_CONSUMER_PREFIX_PATH} -DCXX=${CMAKE_CXX_COMPILER}
-                   -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                   -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DBUILD_TYPE=${build_type}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
   set_tests_properties(consumer_${mode} PROPERTIES LABELS consumer TIMEOUT 3000)
 endforeach()

@@ -25,6 +25,7 @@ inline void note_allocation() {
   if (g_counting) ++g_allocations;
 }
 
+#ifndef GEO_NO_ALLOCATION_COUNTER
 void* allocate(std::size_t size) {
   note_allocation();
   if (void* p = __libc_malloc(size == 0 ? 1 : size)) return p;
@@ -38,6 +39,7 @@ void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
   }
   throw std::bad_alloc();
 }
+#endif
 
 }  // namespace
 
@@ -55,6 +57,10 @@ long stop() {
 
 }  // namespace geo::tests::allocation_counter_detail
 
+// The replacements, except in the sanitizer build (GEO_NO_ALLOCATION_COUNTER,
+// tests/CMakeLists.txt): there ASan owns malloc and free, and memory it hands out must not reach
+// glibc's free; the counter then sees nothing and the tests that use it skip (docs/hardening.md).
+#ifndef GEO_NO_ALLOCATION_COUNTER
 // The C allocator.
 extern "C" void* malloc(std::size_t size) noexcept {
   note_allocation();
@@ -125,3 +131,4 @@ void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept 
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
   __libc_free(p);
 }
+#endif  // GEO_NO_ALLOCATION_COUNTER

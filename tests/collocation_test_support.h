@@ -1,6 +1,7 @@
 // What the suites of the two transcriptions (test_collocation.cc, test_no_slip_collocation.cc)
-// share: grids and options, the dense matrices of a transcription's sparse derivatives, the
-// second-difference check of its Lagrangian Hessian, observed orders and the reports of the caps.
+// share: options, the dense matrices of a transcription's sparse derivatives, the
+// second-difference check of its Lagrangian Hessian, observed orders and the reports of the caps
+// (their grids are test_support.h's sample_times).
 #pragma once
 
 #include <algorithm>
@@ -17,13 +18,6 @@
 #include "test_support.h"
 
 namespace geo::tests {
-
-/// t_i = i / (count − 1), i = 0 … count − 1: the node times of a grid of `count` nodes.
-inline std::vector<double> uniform_times(int count) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
-  return t;
-}
 
 /// The default options with `nodes` and `scheme`.
 inline CollocationOptions collocation_options(int nodes, CollocationScheme scheme) {

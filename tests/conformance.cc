@@ -545,6 +545,10 @@ TEST_P(MetricConformance, SpeedIsConservedAlongGeodesics) {
 // 8. The MetricData forms do not allocate after warm-up
 
 TEST_P(MetricConformance, WorkspaceFormsDoNotAllocate) {
+#ifdef GEO_NO_ALLOCATION_COUNTER
+  GTEST_SKIP() << "the sanitizer build has no counting allocator: ASan owns malloc "
+                  "(docs/hardening.md)";
+#endif
   const MetricCase& c = GetParam();
   const Metric& metric = *subject(c).metric;
   const Samples& S = samples(c);
@@ -671,6 +675,10 @@ void* volatile g_sink = nullptr;
 }  // namespace
 
 TEST(MetricConformanceAllocationCounter, SeesOperatorNewAndEigensMalloc) {
+#ifdef GEO_NO_ALLOCATION_COUNTER
+  GTEST_SKIP() << "the sanitizer build has no counting allocator: ASan owns malloc "
+                  "(docs/hardening.md)";
+#endif
   long via_new = 0, via_eigen = 0, none = 0;
   {
     tests::Counting counting;

@@ -1,7 +1,7 @@
 #pragma once
 
 // Test systems, an observer and sampling helpers shared by the integrator tests (RK4, CVODE,
-// ARKODE) and the shooting tests.
+// ARKODE) and the shooting tests; sample_times() and paper_line_error() are test_support.h's.
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -102,26 +101,6 @@ inline std::vector<double> linspace(double t0, double t1, int intervals) {
   std::vector<double> t(static_cast<size_t>(intervals) + 1);
   for (int i = 0; i <= intervals; ++i) t[static_cast<size_t>(i)] = t0 + (t1 - t0) * i / intervals;
   return t;
-}
-
-/// `count` equally spaced times i / (count − 1) on [0, 1].
-inline std::vector<double> sample_times(int count) {
-  std::vector<double> t(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
-  return t;
-}
-
-/// The largest joint error of the sampled q (row i at t[i]) against the paper's closed form
-/// IK(P1 + t (P2 − P1)) on the `elbow` branch.
-inline double paper_line_error(const PaperCase& c, const Eigen::MatrixXd& q,
-                               std::span<const double> t, const char* elbow) {
-  double worst = 0.0;
-  for (size_t i = 0; i < t.size(); ++i) {
-    const Eigen::VectorXd exact = c.ik(kP1 + t[i] * (kP2 - kP1), elbow);
-    worst = std::max(
-        worst, (q.row(static_cast<Eigen::Index>(i)).transpose() - exact).cwiseAbs().maxCoeff());
-  }
-  return worst;
 }
 
 /// Integrates the oscillator `ode` (ω = 1.3) over [0, 1] with `integrator` at tolerance rtol:

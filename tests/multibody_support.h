@@ -8,6 +8,7 @@
 // one translation unit instead of one per test file.
 #pragma once
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -69,5 +70,10 @@ pinocchio::FrameIndex frame_id(const pinocchio::Model& model, const std::string&
 
 /// Prints "[ measured ] what: value" so the test log records the errors the tests bound.
 void report(const std::string& what, double value);
+
+/// Whether x printed to 4 decimals reads `printed`, as the toolbox's check values are.
+inline bool rounds_to(double x, double printed) {
+  return std::round(x * 1e4) == std::round(printed * 1e4);
+}
 
 }  // namespace geo::multibody::testing

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -396,7 +397,8 @@ TEST(ArkodeShooting, PaperCaseMatchesClosedFormWithFewerEvaluationsThanRk4) {
     record(std::string(c.label) + "_worst_q", error);
     record(std::string(c.label) + "_iterations", timed.iterations);
     record(std::string(c.label) + "_rhs_evaluations", static_cast<double>(timed.rhs_evaluations));
-    record(std::string(c.label) + "_integrator_steps", timed.statistics.at("integrator_steps"));
+    record(std::string(c.label) + "_integrator_steps",
+           static_cast<double>(timed.statistics.shooting.value().integrator_steps));
     EXPECT_LE(error, c.sample_tol);
     EXPECT_LE(timed.rhs_evaluations, c.max_rhs);
     if (c.options.steps == 5) {
@@ -579,6 +581,56 @@ TEST(ArkodeFailure, InvalidOptionsNameTheField) {
   Params params(node, "integrator", nullptr);
   const auto registered = integrator_registry().find("arkode", "integrator.type").make(params);
   EXPECT_EQ(registered->name(), "arkode");
+}
+
+TEST(ArkodeFailure, OptionChecksGiveTheFieldAndTheMessageApart) {
+  EXPECT_FALSE(ArkodeOptions{}.Check().has_value());
+  EXPECT_FALSE(fixed("knoth_wolke_3_3", 10).Check().has_value());  // no embedding needed
+  const auto expect = [](const ArkodeOptions& bad, const std::string& field,
+                         const std::string& message) {
+    const std::optional<OptionError> e = bad.Check();
+    ASSERT_TRUE(e.has_value()) << field;
+    EXPECT_EQ(e->field, field);
+    EXPECT_EQ(e->message, message);
+    std::string text;
+    EXPECT_FALSE(bad.IsValid(&text));
+    EXPECT_EQ(text, field + ": " + message);
+  };
+  expect(adaptive(1e-8, 1e-10, "knoth_wolke_3_3"), "table",
+         "knoth_wolke_3_3 has no embedded method to estimate the error: adaptive stepping needs "
+         "one; give steps");
+  expect(fixed("verner_8_5_6", -1), "steps",
+         "expected a positive integer (fixed steps) or 0 (adaptive), got -1");
+  expect(adaptive(1.5, 1e-10), "rtol", "expected a number in (0, 1), got 1.5");
+  expect(adaptive(1e-8, -1.0), "atol", "expected a positive number, got -1");
+  ArkodeOptions o;
+  o.max_steps = 0;
+  expect(o, "max_steps", "expected a positive integer, got 0");
+  o.table = "no_such_table";
+  const std::optional<OptionError> unknown = o.Check();
+  ASSERT_TRUE(unknown.has_value());
+  EXPECT_EQ(unknown->field, "table");
+  EXPECT_EQ(unknown->message.rfind("unknown value \"no_such_table\" (no explicit table", 0), 0u)
+      << unknown->message;
+  // An integrator of invalid options says so in its status, with the same text.
+  Oscillator ode(1.0);
+  Eigen::VectorXd y = ode.exact(0.0);
+  const double ends[2] = {0.0, 1.0};
+  const IntegrationResult r = Arkode(o).integrate(ode, ends, y, nullptr);
+  EXPECT_EQ(r.status, IntegrationStatus::kStepFailed);
+  EXPECT_EQ(r.message, "arkode: invalid options: " + unknown->text());
+  // From a config: steps with an adaptive option names the latter.
+  const nlohmann::json node = nlohmann::json::parse(R"({"steps": 10, "atol": 1e-9})");
+  Params params(node, "runs[0].integrator", nullptr);
+  try {
+    Arkode::from_params(params);
+    ADD_FAILURE() << "steps with atol was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "runs[0].integrator.atol");
+    EXPECT_STREQ(e.what(),
+                 "runs[0].integrator.atol: only for adaptive stepping, which steps > 0 turns off; "
+                 "give steps or atol, not both");
+  }
 }
 
 TEST(ArkodeFailure, InvalidArgumentsAreStatuses) {

@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -34,43 +33,19 @@ constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 2;
 constexpr int kExitNotConverged = 3;
 
+using geo::cli_test::CliRun;
+using geo::cli_test::file_names;
 using geo::cli_test::read_text;
+using geo::cli_test::run_geodesic;
 using geo::cli_test::shell_quote;
+using geo::cli_test::TempDir;
 using geo::cli_test::write_text;
-
-/// A fresh directory under the system temp dir, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            ("geo_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-struct CliRun {
-  int exit_code = -1;  // 128 + signal when the process was killed by a signal
-  std::string out;
-  std::string err;
-};
 
 /// A sandbox for one test: `work` holds configs and results, `io` the captured streams, so that
 /// `work` can be checked for stray files.
 class Sandbox {
  public:
-  Sandbox() : work_(dir_.path() / "work"), io_(dir_.path() / "io") {
+  Sandbox() : dir_("geo_cli_test"), work_(dir_.path() / "work"), io_(dir_.path() / "io") {
     fs::create_directories(work_);
     fs::create_directories(io_);
   }
@@ -87,30 +62,10 @@ class Sandbox {
   }
 
   /// Runs the geodesic binary with `args`, capturing stdout, stderr and the exit status.
-  CliRun run(const std::vector<std::string>& args) const {
-    const fs::path out = io_ / "stdout", err = io_ / "stderr";
-    std::string command = shell_quote(GEODESIC_BIN);
-    for (const std::string& a : args) command.append(" ").append(shell_quote(a));
-    command.append(" >").append(shell_quote(out.string()));
-    command.append(" 2>").append(shell_quote(err.string()));
-    const int status = std::system(command.c_str());
-    CliRun r;
-    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
-  }
+  CliRun run(const std::vector<std::string>& args) const { return run_geodesic(args, io_); }
 
   /// Names of the files in `work`, sorted.
-  std::vector<std::string> work_files() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(work_)) {
-      names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
+  std::vector<std::string> work_files() const { return file_names(work_); }
 
  private:
   TempDir dir_;

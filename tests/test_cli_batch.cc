@@ -28,54 +28,30 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+using geo::cli_test::CliRun;
+using geo::cli_test::file_names;
 using geo::cli_test::read_text;
-using geo::cli_test::shell_quote;
+using geo::cli_test::run_geodesic;
+using geo::cli_test::TempDir;
 using geo::cli_test::write_text;
 
-struct CliResult {
-  int exit_code = -1;
-  std::string err;
-};
-
+/// A temporary folder: `work` holds configs and results, the captured streams go beside it.
 class Box {
  public:
-  Box() {
-    static int counter = 0;
-    dir_ = fs::temp_directory_path() /
-           ("geo_batch_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "work");
-  }
-  ~Box() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path work() const { return dir_ / "work"; }
+  Box() : dir_("geo_batch_test") { fs::create_directories(work()); }
+  fs::path work() const { return dir_.path() / "work"; }
   fs::path write(const std::string& name, const std::string& text) const {
     write_text(work() / name, text);
     return work() / name;
   }
   /// `prefix` goes before the binary (mpirun ...).
-  CliResult run(const std::vector<std::string>& args, const std::string& prefix = "") const {
-    std::string command = prefix + shell_quote(GEODESIC_BIN);
-    for (const std::string& a : args) command.append(" ").append(shell_quote(a));
-    command.append(" >").append(shell_quote((dir_ / "stdout").string()));
-    command.append(" 2>").append(shell_quote((dir_ / "stderr").string()));
-    const int status = std::system(command.c_str());
-    CliResult r;
-    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    r.err = read_text(dir_ / "stderr");
-    return r;
+  CliRun run(const std::vector<std::string>& args, const std::string& prefix = "") const {
+    return run_geodesic(args, dir_.path(), prefix);
   }
-  std::vector<std::string> files() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(work())) names.push_back(e.path().filename());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
+  std::vector<std::string> files() const { return file_names(work()); }
 
  private:
-  fs::path dir_;
+  TempDir dir_;
 };
 
 /// A small batch of the paper arm: `count` random pairs, two runs.
@@ -115,7 +91,7 @@ std::map<std::pair<int, std::string>, json> comparable(const std::vector<json>& 
   return out;
 }
 
-void expect_one_error_line(const CliResult& r, const std::string& expected) {
+void expect_one_error_line(const CliRun& r, const std::string& expected) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_TRUE(r.err.starts_with("error: ")) << r.err;
@@ -145,7 +121,7 @@ TEST_P(RejectsBadBatch, ExitsTwoWithOneErrorLineAndWritesNothing) {
   std::vector<std::string> args = {"batch", path.string(), "--out",
                                    (box.work() / "out.jsonl").string(), "--quiet"};
   args.insert(args.end(), c.extra_args.begin(), c.extra_args.end());
-  const CliResult r = box.run(args);
+  const CliRun r = box.run(args);
   expect_one_error_line(r, c.expected);
   EXPECT_FALSE(fs::exists(box.work() / "out.jsonl"));
 }
@@ -227,7 +203,7 @@ TEST(CliBatch, WritesOneLinePerProblemAndRunAndClassifiesEveryPair) {
   // Seed 3's first pairs with a closed form are problems 44, 47, 50 and 52.
   const fs::path config = box.write("batch.json", paper_batch(60).dump());
   const fs::path out = box.work() / "out.jsonl";
-  const CliResult r = box.run({"batch", config.string(), "--out", out.string(), "--jobs", "1"});
+  const CliRun r = box.run({"batch", config.string(), "--out", out.string(), "--jobs", "1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("120/120 done"), std::string::npos) << r.err;
   const std::vector<json> lines = read_lines(out);
@@ -269,7 +245,7 @@ TEST(CliBatch, WritesOneLinePerProblemAndRunAndClassifiesEveryPair) {
   EXPECT_GT(with, 0);
   EXPECT_GT(without, 0);
   // The same config again into the same file is refused: --resume or another file.
-  const CliResult again = box.run({"batch", config.string(), "--out", out.string()});
+  const CliRun again = box.run({"batch", config.string(), "--out", out.string()});
   expect_one_error_line(again, "exists: give --resume");
 }
 
@@ -324,7 +300,7 @@ TEST(CliBatch, KilledAndResumedLosesAndRepeatsNothing) {
   }();
   ASSERT_GT(before.size(), 1u);
   ASSERT_LT(before.size(), 801u);
-  const CliResult r = box.run({"batch", config.string(), "--out", out.string(), "--resume", "-q"});
+  const CliRun r = box.run({"batch", config.string(), "--out", out.string(), "--resume", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<json> after = read_lines(out);
   ASSERT_EQ(after.size(), 801u);
@@ -335,7 +311,7 @@ TEST(CliBatch, KilledAndResumedLosesAndRepeatsNothing) {
   // Resumed against another config: refused.
   c["problems"]["random"]["seed"] = 4;
   const fs::path other = box.write("other.json", c.dump());
-  const CliResult refused =
+  const CliRun refused =
       box.run({"batch", other.string(), "--out", out.string(), "--resume", "-q"});
   expect_one_error_line(refused, "written for another config");
   EXPECT_EQ(read_lines(out).size(), 801u);
@@ -347,7 +323,7 @@ TEST(CliBatch, ReportSummarisesTheFile) {
   const fs::path out = box.work() / "out.jsonl";
   ASSERT_EQ(box.run({"batch", config.string(), "--out", out.string(), "-q"}).exit_code, 0);
   const fs::path md = box.work() / "report.md";
-  const CliResult r = box.run({"report", out.string(), "--out", md.string()});
+  const CliRun r = box.run({"report", out.string(), "--out", md.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string text = read_text(md);
   EXPECT_NE(text.find("paper_batch_test"), std::string::npos) << text;
@@ -356,7 +332,7 @@ TEST(CliBatch, ReportSummarisesTheFile) {
   std::string damaged = read_text(out);
   damaged.insert(damaged.find('\n') + 1, "{not json\n");
   const fs::path bad = box.write("bad.jsonl", damaged);
-  const CliResult refused = box.run({"report", bad.string()});
+  const CliRun refused = box.run({"report", bad.string()});
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("bad.jsonl:2"), std::string::npos) << refused.err;
 }
@@ -369,9 +345,12 @@ TEST(CliBatch, MpiRanksGiveTheSameLinesAsOneProcess) {
                      "--jobs", "1"})
                 .exit_code,
             0);
-  const std::string mpirun =
-      std::string(GEO_TEST_MPIRUN) + " --oversubscribe --allow-run-as-root -n 2 ";
-  const CliResult r = box.run(
+  // Bounded: two MPI jobs running at once on the development machine once left rank 0 polling
+  // for a message of rank 1 that never came (rank 1 was in MPI_Finalize); a hang must fail the
+  // test (timeout's exit status 124), not stall CI.
+  const std::string mpirun = "timeout --kill-after=10 600 " + std::string(GEO_TEST_MPIRUN) +
+                             " --oversubscribe --allow-run-as-root -n 2 ";
+  const CliRun r = box.run(
       {"batch", config.string(), "--out", (box.work() / "mpi.jsonl").string(), "--jobs", "1"},
       mpirun);
   ASSERT_EQ(r.exit_code, 0) << r.err;

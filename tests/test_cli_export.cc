@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -20,18 +19,16 @@
 namespace {
 
 namespace fs = std::filesystem;
+using geo::cli_test::CliRun;
+using geo::cli_test::file_names;
 using geo::cli_test::read_text;
-using geo::cli_test::shell_quote;
+using geo::cli_test::run_geodesic;
+using geo::cli_test::TempDir;
 using geo::cli_test::write_text;
 using nlohmann::json;
 
 constexpr int kExitOk = 0;
 constexpr int kExitInvalid = 2;
-
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
 
 /// A temporary folder with a result of the paper's line (RK4 shooting and collocation, 21
 /// samples), made once for the suite: `work` holds what the tests write, `io` the captured
@@ -39,65 +36,39 @@ struct Outcome {
 class ExportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    static std::atomic<int> counter{0};
-    dir_ =
-        new fs::path(fs::temp_directory_path() / ("geo_export_test_" + std::to_string(::getpid()) +
-                                                  "_" + std::to_string(counter++)));
-    fs::remove_all(*dir_);
-    fs::create_directories(*dir_ / "io");
+    temp_ = new TempDir("geo_export_test");
+    fs::create_directories(dir() / "io");
     json config =
         json::parse(read_text(fs::path(SOURCE_DIR) / "experiments/configs/paper_3r.json"));
     config["samples"] = 21;
     config["runs"] = json::array({config["runs"][0], config["runs"][3]});
     for (json& run : config["runs"]) run["repeat"] = 1;
-    write_text(*dir_ / "config.json", config.dump());
-    const Outcome r = run({"run", (*dir_ / "config.json").string(), "--out",
-                           (*dir_ / "result.json").string(), "--quiet"});
+    write_text(dir() / "config.json", config.dump());
+    const CliRun r = run({"run", (dir() / "config.json").string(), "--out",
+                          (dir() / "result.json").string(), "--quiet"});
     ASSERT_EQ(r.exit_code, kExitOk) << r.err;
-    result_ = new json(json::parse(read_text(*dir_ / "result.json")));
+    result_ = new json(json::parse(read_text(dir() / "result.json")));
   }
   static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(*dir_, ec);
-    delete dir_;
+    delete temp_;
     delete result_;
   }
   void SetUp() override {
     ASSERT_NE(result_, nullptr) << "geodesic run of the paper's line failed";
-    work_ = *dir_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    work_ = dir() / ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::create_directories(work_);
   }
 
-  static Outcome run(const std::vector<std::string>& args) {
-    const fs::path out = *dir_ / "io" / "stdout", err = *dir_ / "io" / "stderr";
-    std::string command = shell_quote(GEODESIC_BIN);
-    for (const std::string& a : args) {
-      command += ' ';
-      command += shell_quote(a);
-    }
-    command += " >";
-    command += shell_quote(out.string());
-    command += " 2>";
-    command += shell_quote(err.string());
-    const int status = std::system(command.c_str());
-    Outcome r;
-    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
+  static const fs::path& dir() { return temp_->path(); }
+  static CliRun run(const std::vector<std::string>& args) {
+    return run_geodesic(args, dir() / "io");
   }
 
-  static std::string result_path() { return (*dir_ / "result.json").string(); }
-  std::vector<std::string> work_files() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(work_))
-      names.push_back(entry.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
+  static std::string result_path() { return (dir() / "result.json").string(); }
+  std::vector<std::string> work_files() const { return file_names(work_); }
 
   /// Exit 2, one line "error: ..." holding `expected`, nothing on stdout or in work.
-  void expect_refused(const Outcome& r, const std::string& expected) const {
+  void expect_refused(const CliRun& r, const std::string& expected) const {
     EXPECT_EQ(r.exit_code, kExitInvalid) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.err.starts_with("error: ")) << r.err;
@@ -106,12 +77,12 @@ class ExportTest : public ::testing::Test {
     EXPECT_TRUE(work_files().empty());
   }
 
-  static fs::path* dir_;
+  static TempDir* temp_;
   static json* result_;
   fs::path work_;
 };
 
-fs::path* ExportTest::dir_ = nullptr;
+TempDir* ExportTest::temp_ = nullptr;
 json* ExportTest::result_ = nullptr;
 
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
@@ -133,7 +104,7 @@ TEST_F(ExportTest, CsvRoundTripsTheResultExactly) {
     const json& run_doc = (*result_)["runs"][index];
     const std::string label = run_doc["label"];
     const fs::path csv = work_ / (label + ".csv");
-    const Outcome r = run({"export", result_path(), "--run", label, "--csv", csv.string()});
+    const CliRun r = run({"export", result_path(), "--run", label, "--csv", csv.string()});
     ASSERT_EQ(r.exit_code, kExitOk) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;
     const std::string text = read_text(csv);
@@ -175,13 +146,13 @@ TEST_F(ExportTest, DashWritesToStandardOutput) {
   ASSERT_EQ(
       run({"export", result_path(), "--run", "rk4-shooting", "--csv", csv.string()}).exit_code,
       kExitOk);
-  const Outcome r = run({"export", result_path(), "--run", "rk4-shooting", "--csv", "-"});
+  const CliRun r = run({"export", result_path(), "--run", "rk4-shooting", "--csv", "-"});
   ASSERT_EQ(r.exit_code, kExitOk) << r.err;
   EXPECT_EQ(r.out, read_text(csv));
 }
 
 TEST_F(ExportTest, UnknownRunListsTheLabels) {
-  const Outcome r =
+  const CliRun r =
       run({"export", result_path(), "--run", "nope", "--csv", (work_ / "x.csv").string()});
   expect_refused(r, "--run: no run \"nope\"; the runs are \"rk4-shooting\", \"collocation-hs-50\"");
 }
@@ -190,9 +161,9 @@ TEST_F(ExportTest, RunWithoutTrajectoryIsRefused) {
   json doc = *result_;
   doc["runs"][1]["trajectory"] = nullptr;
   doc["runs"][1]["status"] = "max_iterations";
-  const fs::path bad = *dir_ / "no_trajectory.json";
+  const fs::path bad = dir() / "no_trajectory.json";
   write_text(bad, doc.dump());
-  const Outcome r = run(
+  const CliRun r = run(
       {"export", bad.string(), "--run", "collocation-hs-50", "--csv", (work_ / "x.csv").string()});
   expect_refused(r, "run \"collocation-hs-50\" has no trajectory (status max_iterations)");
 }
@@ -200,9 +171,9 @@ TEST_F(ExportTest, RunWithoutTrajectoryIsRefused) {
 TEST_F(ExportTest, MalformedTrajectoryIsRefused) {
   json doc = *result_;
   doc["runs"][0]["trajectory"]["qd"].erase(3);
-  const fs::path bad = *dir_ / "short_qd.json";
+  const fs::path bad = dir() / "short_qd.json";
   write_text(bad, doc.dump());
-  const Outcome r =
+  const CliRun r =
       run({"export", bad.string(), "--run", "rk4-shooting", "--csv", (work_ / "x.csv").string()});
   expect_refused(r, "runs[0].trajectory.qd: expected 21 rows (one per t), got 20");
 }
@@ -210,24 +181,24 @@ TEST_F(ExportTest, MalformedTrajectoryIsRefused) {
 TEST_F(ExportTest, BadFilesAreRefused) {
   const fs::path csv = work_ / "x.csv";
   expect_refused(
-      run({"export", (*dir_ / "missing.json").string(), "--run", "a", "--csv", csv.string()}),
+      run({"export", (dir() / "missing.json").string(), "--run", "a", "--csv", csv.string()}),
       "missing.json: cannot open the result file");
-  const fs::path text = *dir_ / "not_json.json";
+  const fs::path text = dir() / "not_json.json";
   write_text(text, "{\"runs\": [");
   expect_refused(run({"export", text.string(), "--run", "a", "--csv", csv.string()}),
                  "not_json.json: not JSON");
-  const fs::path other = *dir_ / "not_result.json";
+  const fs::path other = dir() / "not_result.json";
   write_text(other, "{\"name\": \"x\"}");
   expect_refused(run({"export", other.string(), "--run", "a", "--csv", csv.string()}),
                  "not_result.json: not a geodesic result: no runs");
-  const Outcome r = run({"export", result_path(), "--run", "rk4-shooting"});
+  const CliRun r = run({"export", result_path(), "--run", "rk4-shooting"});
   expect_refused(r, "--csv is required");
 }
 
 TEST_F(ExportTest, AFailedExportLeavesAnExistingFileAlone) {
   const fs::path csv = work_ / "keep.csv";
   write_text(csv, "old\n");
-  const Outcome r = run({"export", result_path(), "--run", "nope", "--csv", csv.string()});
+  const CliRun r = run({"export", result_path(), "--run", "nope", "--csv", csv.string()});
   EXPECT_EQ(r.exit_code, kExitInvalid);
   EXPECT_EQ(read_text(csv), "old\n");
   EXPECT_EQ(work_files(), std::vector<std::string>{"keep.csv"});

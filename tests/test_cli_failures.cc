@@ -15,7 +15,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -31,7 +30,10 @@
 namespace {
 
 namespace fs = std::filesystem;
+using geo::cli_test::file_names;
+using geo::cli_test::lines_of;
 using geo::cli_test::read_text;
+using geo::cli_test::TempDir;
 using geo::cli_test::write_text;
 using nlohmann::json;
 
@@ -42,34 +44,16 @@ constexpr int kExitInvalid = 2;
 /// A fresh directory, removed with everything in it.
 class Scratch {
  public:
-  Scratch() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            ("geo_cli_failures_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_ / "work");
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
+  Scratch() : dir_("geo_cli_failures") { fs::create_directories(work()); }
   /// Where configs and results go (checked for stray files); logs go beside it.
-  fs::path work() const { return path_ / "work"; }
-  fs::path log(const std::string& name) const { return path_ / name; }
+  fs::path work() const { return dir_.path() / "work"; }
+  fs::path log(const std::string& name) const { return dir_.path() / name; }
 
   /// Names of the files in work(), sorted.
-  std::vector<std::string> files() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(work()))
-      names.push_back(entry.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
+  std::vector<std::string> files() const { return file_names(work()); }
 
  private:
-  fs::path path_;
+  TempDir dir_;
 };
 
 /// Starts the geodesic binary with `args`, its stdout and stderr into `log`.
@@ -409,19 +393,6 @@ TEST(CliInterrupt, TwoRunsWritingOneOutLeaveOneCompleteResult) {
 
 // ---------------------------------------------------------------------------------------------
 // Reports: labels and names cannot inject rows or headings.
-
-/// The lines of `text`.
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  size_t from = 0;
-  while (from < text.size()) {
-    const size_t end = text.find('\n', from);
-    lines.push_back(text.substr(from, end == std::string::npos ? std::string::npos : end - from));
-    if (end == std::string::npos) break;
-    from = end + 1;
-  }
-  return lines;
-}
 
 TEST(CliReport, NewlinesInLabelsAndNamesInjectNoRowsOrHeadings) {
   const Scratch s;

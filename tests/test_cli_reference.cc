@@ -2,12 +2,9 @@
 // `geodesic list --markdown` prints (so the documentation cannot drift from the registrations and
 // experiments/reference.cc), the text form lists the same parts wrapped to the terminal, and
 // every status core/status.cc names is documented.
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,38 +15,16 @@
 namespace {
 
 namespace fs = std::filesystem;
+using geo::cli_test::CliRun;
+using geo::cli_test::lines_of;
 using geo::cli_test::read_text;
-using geo::cli_test::shell_quote;
-
-struct Output {
-  int exit_code = -1;
-  std::string out, err;
-};
+using geo::cli_test::run_geodesic;
+using geo::cli_test::TempDir;
 
 /// `geodesic <args>` with stdout and stderr captured.
-Output geodesic(const std::string& args) {
-  static int counter = 0;
-  const fs::path dir =
-      fs::temp_directory_path() /
-      ("geo_reference_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  fs::create_directories(dir);
-  const std::string command = shell_quote(GEODESIC_BIN) + " " + args + " >" +
-                              shell_quote((dir / "out").string()) + " 2>" +
-                              shell_quote((dir / "err").string());
-  const int status = std::system(command.c_str());
-  Output o;
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.out = read_text(dir / "out");
-  o.err = read_text(dir / "err");
-  fs::remove_all(dir);
-  return o;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
+CliRun geodesic(const std::vector<std::string>& args) {
+  const TempDir dir("geo_reference_test");
+  return run_geodesic(args, dir.path());
 }
 
 /// Terminal columns of a UTF-8 line: code points, less the combining marks U+0300 … U+036F.
@@ -77,7 +52,7 @@ std::vector<std::string> markdown_entries(const std::string& markdown) {
 }
 
 TEST(CliReference, CommittedReferenceIsTheGeneratedOne) {
-  const Output o = geodesic("list --markdown");
+  const CliRun o = geodesic({"list", "--markdown"});
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(o.err, "");
   const std::string committed = read_text(fs::path(SOURCE_DIR) / "docs" / "reference.md");
@@ -95,7 +70,7 @@ TEST(CliReference, CommittedReferenceIsTheGeneratedOne) {
 }
 
 TEST(CliReference, MarkdownHasEveryPartKindAndWellFormedTables) {
-  const Output o = geodesic("list --markdown");
+  const CliRun o = geodesic({"list", "--markdown"});
   ASSERT_EQ(o.exit_code, 0) << o.err;
   for (const char* section :
        {"\n## Experiment config\n", "\n## Robot models\n", "\n## Metrics\n", "\n## Integrators\n",
@@ -120,8 +95,8 @@ TEST(CliReference, MarkdownHasEveryPartKindAndWellFormedTables) {
 }
 
 TEST(CliReference, TextListsTheSamePartsWrapped) {
-  const Output text = geodesic("list");
-  const Output markdown = geodesic("list --markdown");
+  const CliRun text = geodesic({"list"});
+  const CliRun markdown = geodesic({"list", "--markdown"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_EQ(text.err, "");
   for (const std::string& line : lines_of(text.out)) {
@@ -169,7 +144,7 @@ TEST(CliReference, EveryStatusOfCoreStatusIsDocumented) {
     names.push_back((*it)[1]);
   }
   ASSERT_GE(names.size(), 12u) << "no status table found in core/status.cc";
-  const Output o = geodesic("list --markdown");
+  const CliRun o = geodesic({"list", "--markdown"});
   ASSERT_EQ(o.exit_code, 0) << o.err;
   const std::string statuses = o.out.substr(o.out.find("\n### Statuses\n"));
   for (const std::string& name : names) {

@@ -26,20 +26,11 @@ using tests::collocation_options;
 using tests::dense_jacobian;
 using tests::kP1;
 using tests::kP2;
+using tests::paper_line_error;
 using tests::PaperCase;
 using tests::record;
-using tests::uniform_times;
-
-/// q(t) = IK(P1 + t (P2 − P1)) and q̇(t) = J⁻¹ (P2 − P1), elbow up.
-struct StraightLine {
-  const PaperCase& c;
-  Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), "up"); }
-  Eigen::VectorXd qd(double t) const {
-    TaskJet jet;
-    c.robot.task_map().evaluate(q(t), jet);
-    return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
-  }
-};
+using tests::sample_times;
+using tests::StraightLine;
 
 BvpResult solve_paper(const PaperCase& c, const CollocationOptions& o,
                       std::vector<double> t_samples, Eigen::VectorXd lower = {},
@@ -58,7 +49,7 @@ double nodal_error(const PaperCase& c, int nodes, CollocationScheme scheme) {
   CollocationOptions o = collocation_options(nodes, scheme);
   o.tol = 1e-13;             // well below the discretisation errors measured
   o.error_estimate = false;  // the grid's own error, unrefined (docs/theory.md eq T20)
-  const BvpResult r = solve_paper(c, o, uniform_times(nodes));
+  const BvpResult r = solve_paper(c, o, sample_times(nodes));
   EXPECT_EQ(r.status, SolveStatus::kConverged) << r.message;
   double worst = 0.0;
   for (int k = 0; k < nodes; ++k) {
@@ -155,16 +146,16 @@ INSTANTIATE_TEST_SUITE_P(Schemes, Transcription,
 TEST(PaperCollocation, HermiteSimpsonMatchesTheClosedForm) {
   const PaperCase c;
   const StraightLine line{c};
-  const std::vector<double> t = uniform_times(201);
+  const std::vector<double> t = sample_times(201);
   const BvpResult r = solve_paper(c, CollocationOptions{}, t);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_NE(r.message.find("Solve_Succeeded"), std::string::npos) << r.message;
   EXPECT_EQ(r.boundary_error, 0.0);  // q_{N−1} is fixed to q_goal
   EXPECT_GT(r.iterations, 0);
   EXPECT_GT(r.rhs_evaluations, 0);
-  EXPECT_LE(r.statistics.at("max_defect"), 1e-10);
-  EXPECT_EQ(r.statistics.at("variables"), 300);
-  EXPECT_EQ(r.statistics.at("constraints"), 294);
+  EXPECT_LE(r.statistics.collocation.value().max_defect, 1e-10);
+  EXPECT_EQ(r.statistics.collocation.value().variables, 300);
+  EXPECT_EQ(r.statistics.collocation.value().constraints, 294);
   record("iterations", r.iterations);
   record("solve_time_s", r.solve_time_s);
   double worst_q = 0.0, worst_qd = 0.0;
@@ -196,16 +187,9 @@ TEST(PaperCollocation, ObservedOrdersAreFourAndTwo) {
   }
 }
 
+/// The largest joint error of a solve's samples against the closed form, elbow up.
 double worst_sampled_q_error(const PaperCase& c, const BvpResult& r) {
-  const StraightLine line{c};
-  double worst = 0.0;
-  for (size_t i = 0; i < r.trajectory.t.size(); ++i) {
-    const auto row = static_cast<Eigen::Index>(i);
-    worst = std::max(
-        worst,
-        (r.trajectory.q.row(row).transpose() - line.q(r.trajectory.t[i])).cwiseAbs().maxCoeff());
-  }
-  return worst;
+  return paper_line_error(c, r.trajectory.q, r.trajectory.t, "up");
 }
 
 TEST(PaperCollocation, FourteenHermiteSimpsonNodesReachOneInHundredMillion) {
@@ -213,7 +197,7 @@ TEST(PaperCollocation, FourteenHermiteSimpsonNodesReachOneInHundredMillion) {
   // is within 1e-8 of the closed form. The nodal values alone get there from N = 9
   // (6.9e-9); between nodes the cubic Hermite of q adds its own O(h⁴) error.
   const PaperCase c;
-  const std::vector<double> t = uniform_times(201);
+  const std::vector<double> t = sample_times(201);
   const double at13 = worst_sampled_q_error(
       c, solve_paper(c, collocation_options(13, CollocationScheme::kHermiteSimpson), t));
   const double at14 = worst_sampled_q_error(
@@ -231,15 +215,15 @@ TEST(PaperCollocation, HessianModesTakeTheSameNewtonSteps) {
   const PaperCase c;
   CollocationOptions exact, lbfgs;
   lbfgs.hessian = CollocationOptions::Hessian::kLimitedMemory;
-  const BvpResult a = solve_paper(c, exact, uniform_times(51));
-  const BvpResult b = solve_paper(c, lbfgs, uniform_times(51));
+  const BvpResult a = solve_paper(c, exact, sample_times(51));
+  const BvpResult b = solve_paper(c, lbfgs, sample_times(51));
   ASSERT_EQ(a.status, SolveStatus::kConverged) << a.message;
   ASSERT_EQ(b.status, SolveStatus::kConverged) << b.message;
   record("iterations_exact", a.iterations);
   record("iterations_limited_memory", b.iterations);
   EXPECT_LE(a.iterations, b.iterations);
-  EXPECT_EQ(b.statistics.at("hessian_evaluations"), 0.0);
-  EXPECT_GT(a.statistics.at("hessian_evaluations"), 0.0);
+  EXPECT_EQ(b.statistics.collocation.value().hessian_evaluations, 0);
+  EXPECT_GT(a.statistics.collocation.value().hessian_evaluations, 0);
   EXPECT_LE(tests::max_abs(a.trajectory.q - b.trajectory.q), 1e-12);
   EXPECT_LE(tests::max_abs(a.trajectory.qd - b.trajectory.qd), 1e-12);
 }
@@ -278,7 +262,7 @@ TEST(CollocationLimits, InactiveLimitsLeaveTheSolutionUnchanged) {
   const double peak = q(0.5)[2];
   ASSERT_GT(peak, q(0.0)[2] + 0.05);
   CollocationOptions o = collocation_options(20, CollocationScheme::kHermiteSimpson);
-  const BvpProblem free_problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
+  const BvpProblem free_problem{&c.metric, q(0.0), q(1.0), sample_times(20)};
   BvpProblem limited = free_problem;
   limited.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
   limited.upper = Eigen::Vector3d(3.0, 3.0, peak + 0.01);
@@ -298,7 +282,7 @@ TEST(CollocationLimits, LimitCuttingTheGeodesicIsInfeasible) {
   const PaperCase c;
   const auto q = [&](double t) { return c.ik(kPa + t * (kPb - kPa), "up"); };
   const double cap = q(0.5)[2] - 0.01;
-  BvpProblem problem{&c.metric, q(0.0), q(1.0), uniform_times(20)};
+  BvpProblem problem{&c.metric, q(0.0), q(1.0), sample_times(20)};
   problem.lower = Eigen::Vector3d(-3.0, -3.0, -3.0);
   problem.upper = Eigen::Vector3d(3.0, 3.0, cap);
   const BvpResult r =
@@ -308,7 +292,7 @@ TEST(CollocationLimits, LimitCuttingTheGeodesicIsInfeasible) {
   EXPECT_NE(r.message.find("joint limits"), std::string::npos) << r.message;
   ASSERT_EQ(r.trajectory.q.rows(), 20);  // sampled at the nodes
   EXPECT_LE(r.trajectory.q.col(2).maxCoeff(), cap);
-  EXPECT_GT(r.statistics.at("max_defect"), 1e-3);
+  EXPECT_GT(r.statistics.collocation.value().max_defect, 1e-3);
 }
 
 TEST(CollocationLimits, EndpointOutsideTheLimitsIsInvalidInput) {
@@ -330,10 +314,10 @@ TEST(CollocationStatus, IterationCapIsReported) {
   const PaperCase c;
   CollocationOptions o;
   o.max_iterations = 1;
-  const BvpResult r = solve_paper(c, o, uniform_times(11));
+  const BvpResult r = solve_paper(c, o, sample_times(11));
   tests::expect_iteration_cap(r);
   EXPECT_NE(r.message.find("max defect"), std::string::npos) << r.message;
-  EXPECT_GT(r.statistics.at("max_defect"), 1e-10);
+  EXPECT_GT(r.statistics.collocation.value().max_defect, 1e-10);
 }
 
 TEST(CollocationStatus, TimeLimitIsReported) {
@@ -348,11 +332,11 @@ TEST(CollocationStatus, StartOnSingularSetIsReported) {
   // θ3 = 0: det G = 0, the geodesic acceleration does not exist at node 0.
   const PaperCase c;
   const BvpProblem problem{&c.metric, Eigen::Vector3d(0.0, 0.5, 0.0),
-                           Eigen::Vector3d(0.2, 0.6, 0.9), uniform_times(11)};
+                           Eigen::Vector3d(0.2, 0.6, 0.9), sample_times(11)};
   const BvpResult r = Collocation(CollocationOptions{}).solve(problem);
   EXPECT_EQ(r.status, SolveStatus::kSingularMetric) << r.message;
   EXPECT_NE(r.message.find("singular"), std::string::npos) << r.message;
-  EXPECT_GT(r.statistics.at("singular_evaluations"), 0.0);
+  EXPECT_GT(r.statistics.collocation.value().singular_evaluations.value(), 0);
   EXPECT_TRUE(r.trajectory.empty());
 }
 

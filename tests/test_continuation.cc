@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "experiment_test_support.h"
 #include "experiments/experiment.h"
 #include "metrics/christoffel.h"
 #include "metrics/homotopy.h"
@@ -20,6 +21,7 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::error_path;
 using tests::PaperCase;
 
 TEST(HomotopyMetric, SprayIsTheChristoffelRouteOfItsTensorAndTheTangentIsExact) {
@@ -91,14 +93,6 @@ TEST(Continuation, SolvesTheLongMotionThatSingleShootingCannot) {
 }
 
 TEST(Continuation, BadOptionsNameTheirField) {
-  const auto error_path = [](const json& config) {
-    try {
-      load_experiment(config);
-    } catch (const ConfigError& e) {
-      return e.path();
-    }
-    return std::string();
-  };
   EXPECT_EQ(error_path(long_motion({{"type", "continuation"}, {"homotopy", "path"}})),
             "runs[0].bvp.homotopy");
   EXPECT_EQ(

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -232,11 +233,12 @@ void check_paper_shooting(Method method) {
   record(m + "_worst_q", worst);
   record(m + "_iterations", r.iterations);
   record(m + "_rhs_evaluations", static_cast<double>(r.rhs_evaluations));
-  record(m + "_integrator_steps", r.statistics.at("integrator_steps"));
+  const long steps = r.statistics.shooting.value().integrator_steps;
+  record(m + "_integrator_steps", static_cast<double>(steps));
   record(m + "_solve_time_s", r.solve_time_s);
   EXPECT_LE(worst, 1e-8);
   EXPECT_GT(r.iterations, 0);
-  EXPECT_GT(r.statistics.at("integrator_steps"), 0.0);
+  EXPECT_GT(steps, 0);
 }
 
 TEST(CvodeShooting, PaperCaseMatchesClosedFormAdams) { check_paper_shooting(Method::kAdams); }
@@ -341,6 +343,50 @@ TEST(CvodeFailure, InvalidOptionsNameTheField) {
   EXPECT_EQ(cvode.options().atol, 1e-12);
   EXPECT_EQ(cvode.options().max_steps, 100000);
   EXPECT_EQ(cvode.options().max_step, 0.1);
+}
+
+TEST(CvodeFailure, OptionChecksGiveTheFieldAndTheMessageApart) {
+  CvodeOptions o;
+  EXPECT_FALSE(o.Check().has_value());
+  std::string error = "untouched";
+  EXPECT_TRUE(o.IsValid(&error));
+  EXPECT_EQ(error, "untouched");
+  const auto expect = [](const CvodeOptions& bad, const std::string& field,
+                         const std::string& message) {
+    const std::optional<OptionError> e = bad.Check();
+    ASSERT_TRUE(e.has_value()) << field;
+    EXPECT_EQ(e->field, field);
+    EXPECT_EQ(e->message, message);
+    std::string text;
+    EXPECT_FALSE(bad.IsValid(&text));
+    EXPECT_EQ(text, field + ": " + message);
+  };
+  o.rtol = 2.0;
+  expect(o, "rtol", "expected a number in (0, 1), got 2");
+  o = CvodeOptions{};
+  o.atol = std::numeric_limits<double>::infinity();
+  expect(o, "atol", "expected a positive number, got inf");
+  o = CvodeOptions{};
+  o.max_steps = 0;
+  expect(o, "max_steps", "expected a positive integer, got 0");
+  o = CvodeOptions{};
+  o.max_step = -0.5;
+  expect(o, "max_step", "expected a non-negative number (0 for no limit), got -0.5");
+  // The first option out of range is the one reported.
+  o.atol = 0.0;
+  expect(o, "atol", "expected a positive number, got 0");
+  // From a config: the field's path, and the message as it stands.
+  const nlohmann::json node = nlohmann::json::parse(R"({"max_step": -0.1})");
+  Params params(node, "runs[0].integrator", nullptr);
+  try {
+    Cvode::from_params(params);
+    ADD_FAILURE() << "max_step -0.1 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "runs[0].integrator.max_step");
+    EXPECT_STREQ(e.what(),
+                 "runs[0].integrator.max_step: expected a non-negative number (0 for no limit), "
+                 "got -0.1");
+  }
 }
 
 TEST(CvodeFailure, InvalidArgumentsAreStatuses) {

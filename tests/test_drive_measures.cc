@@ -28,17 +28,10 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::make_robot;
 using tests::record;
 
 constexpr double kPi = std::numbers::pi;
-
-std::unique_ptr<RobotModel> make_robot(const json& node) {
-  Params params(node, "robot", nullptr);
-  auto robot =
-      robot_registry().find(params.string("model"), params.field("model")).make(params, "");
-  params.finish();
-  return robot;
-}
 
 std::unique_ptr<Metric> kinetic_energy(const RobotModel& robot) {
   const json node = {{"type", "kinetic_energy"}};

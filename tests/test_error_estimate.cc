@@ -10,12 +10,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiment_test_support.h"
 #include "experiments/experiment.h"
 
 namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::solve_first_run;
 
 /// The paper's arm (d = h = 0) between two joint configurations, arc length, one run.
 json arm_config(const json& start, const json& goal, const json& bvp, const json& integrator,
@@ -29,11 +31,6 @@ json arm_config(const json& start, const json& goal, const json& bvp, const json
               {"start", {{"joints", start}}},
               {"goal", {{"joints", goal}}},
               {"runs", json::array({run})}};
-}
-
-json solve(const json& config) {
-  Experiment ex = load_experiment(config);
-  return run_experiment(ex, {}, nullptr)["runs"][0];
 }
 
 double reference_error(const json& run) { return run["measures"]["reference_error"].get<double>(); }
@@ -53,13 +50,13 @@ TEST(ShootingErrorEstimate, TracksTheTrueErrorAtOrderFour) {
   // of the asymptotic range, and both fall by about 2⁴ per doubling.
   std::vector<double> truth, estimates;
   for (const int steps : {100, 200, 400, 800}) {
-    const json run = solve(arm_config(kStart, kGoal,
-                                      {{"type", "shooting"},
-                                       {"tol", 1e-13},
-                                       {"path_tol", 1.0},
-                                       {"speed_tol", 1.0},
-                                       {"initial_guess", "task_line"}},
-                                      {{"type", "rk4"}, {"steps", steps}}));
+    const json run = solve_first_run(arm_config(kStart, kGoal,
+                                                {{"type", "shooting"},
+                                                 {"tol", 1e-13},
+                                                 {"path_tol", 1.0},
+                                                 {"speed_tol", 1.0},
+                                                 {"initial_guess", "task_line"}},
+                                                {{"type", "rk4"}, {"steps", steps}}));
     ASSERT_EQ(run["status"], "converged") << steps << ": " << run["message"];
     truth.push_back(reference_error(run));
     estimates.push_back(estimate(run));
@@ -79,22 +76,22 @@ TEST(ShootingErrorEstimate, AConvergedButCoarseShotIsInaccurate) {
   const json rk4 = {{"type", "rk4"}, {"steps", 100}};
   json unchecked_bvp = bvp;
   unchecked_bvp["error_estimate"] = false;
-  const json unchecked = solve(arm_config(kStart, kGoal, unchecked_bvp, rk4));
+  const json unchecked = solve_first_run(arm_config(kStart, kGoal, unchecked_bvp, rk4));
   ASSERT_EQ(unchecked["status"], "converged") << unchecked["message"];
   ASSERT_GT(reference_error(unchecked), 1e-6);  // the false "converged" the estimate is for
-  const json checked = solve(arm_config(kStart, kGoal, bvp, rk4));
+  const json checked = solve_first_run(arm_config(kStart, kGoal, bvp, rk4));
   EXPECT_EQ(checked["status"], "inaccurate") << checked["message"];
   EXPECT_NE(checked["message"].get<std::string>().find("path_tol"), std::string::npos);
   EXPECT_GT(estimate(checked), 1e-6);
   // With only the two pinned end samples the estimate compares the curves inside all the same.
-  const json two_samples = solve(arm_config(kStart, kGoal, bvp, rk4, 2));
+  const json two_samples = solve_first_run(arm_config(kStart, kGoal, bvp, rk4, 2));
   EXPECT_EQ(two_samples["status"], "inaccurate") << two_samples["message"];
   EXPECT_NEAR(estimate(two_samples), estimate(checked), 0.2 * estimate(checked));
   // Multiple shooting is checked the same way.
   json segments = bvp;
   segments["segments"] = 4;
   const json multiple =
-      solve(arm_config(kStart, kGoal, segments, {{"type", "rk4"}, {"steps", 25}}));
+      solve_first_run(arm_config(kStart, kGoal, segments, {{"type", "rk4"}, {"steps", 25}}));
   EXPECT_EQ(multiple["status"], "inaccurate") << multiple["message"];
   EXPECT_GT(estimate(multiple), 0.5 * reference_error(multiple));
 }
@@ -103,14 +100,14 @@ TEST(ShootingErrorEstimate, FixedStepArkodeUsesItsTablesOrder) {
   // Heun–Euler (order 2) with fixed steps: the estimate follows the true error at order 2.
   std::vector<double> truth, estimates;
   for (const int steps : {2000, 4000}) {
-    const json run =
-        solve(arm_config(kStart, kGoal,
-                         {{"type", "shooting"},
-                          {"tol", 1e-13},
-                          {"path_tol", 1.0},
-                          {"speed_tol", 1.0},
-                          {"initial_guess", "task_line"}},
-                         {{"type", "arkode"}, {"table", "heun_euler_2_1_2"}, {"steps", steps}}));
+    const json run = solve_first_run(
+        arm_config(kStart, kGoal,
+                   {{"type", "shooting"},
+                    {"tol", 1e-13},
+                    {"path_tol", 1.0},
+                    {"speed_tol", 1.0},
+                    {"initial_guess", "task_line"}},
+                   {{"type", "arkode"}, {"table", "heun_euler_2_1_2"}, {"steps", steps}}));
     ASSERT_EQ(run["status"], "converged") << run["message"];
     truth.push_back(reference_error(run));
     estimates.push_back(estimate(run));
@@ -121,8 +118,9 @@ TEST(ShootingErrorEstimate, FixedStepArkodeUsesItsTablesOrder) {
 }
 
 TEST(ShootingErrorEstimate, AdaptiveIntegratorsAreNotStepDoubled) {
-  const json run = solve(arm_config(kStart, kGoal, {{"type", "shooting"}, {"tol", 1e-11}},
-                                    {{"type", "cvode"}, {"rtol", 1e-12}, {"atol", 1e-13}}));
+  const json run =
+      solve_first_run(arm_config(kStart, kGoal, {{"type", "shooting"}, {"tol", 1e-11}},
+                                 {{"type", "cvode"}, {"rtol", 1e-12}, {"atol", 1e-13}}));
   ASSERT_EQ(run["status"], "converged") << run["message"];
   EXPECT_FALSE(run["statistics"].contains("error_estimate"));
   EXPECT_LT(reference_error(run), 1e-8);
@@ -135,15 +133,15 @@ TEST(CollocationErrorEstimate, TracksTheTrueErrorOfEachScheme) {
                                                 {"hermite_simpson", 40},
                                                 {"trapezoidal", 80},
                                                 {"trapezoidal", 160}}) {
-    const json run = solve(arm_config(kStart, kGoal,
-                                      {{"type", "collocation"},
-                                       {"scheme", scheme},
-                                       {"nodes", nodes},
-                                       {"tol", 1e-12},
-                                       {"speed_tol", 1.0},
-                                       {"path_tol", 1.0},
-                                       {"mesh_refinement", false}},
-                                      nullptr));
+    const json run = solve_first_run(arm_config(kStart, kGoal,
+                                                {{"type", "collocation"},
+                                                 {"scheme", scheme},
+                                                 {"nodes", nodes},
+                                                 {"tol", 1e-12},
+                                                 {"speed_tol", 1.0},
+                                                 {"path_tol", 1.0},
+                                                 {"mesh_refinement", false}},
+                                                nullptr));
     ASSERT_EQ(run["status"], "converged") << scheme << nodes << ": " << run["message"];
     EXPECT_EQ(run["statistics"]["nodes"], nodes);
     EXPECT_GT(estimate(run), 0.5 * reference_error(run)) << scheme << " " << nodes;
@@ -156,13 +154,13 @@ TEST(CollocationErrorEstimate, RefinesTheHostilePairToPathTol) {
   // Without refinement the 50-node answer is reported inaccurate, with its estimate.
   json fixed = base;
   fixed["mesh_refinement"] = false;
-  const json coarse = solve(arm_config(kHostileStart, kHostileGoal, fixed, nullptr));
+  const json coarse = solve_first_run(arm_config(kHostileStart, kHostileGoal, fixed, nullptr));
   EXPECT_EQ(coarse["status"], "inaccurate") << coarse["message"];
   EXPECT_GT(reference_error(coarse), 1e-6);
   EXPECT_GT(estimate(coarse), 1e-6);
   // With it (the default) the grid is doubled until the estimate is within path_tol, and the
   // answer is: within 1e-6 of the closed form.
-  const json refined = solve(arm_config(kHostileStart, kHostileGoal, base, nullptr));
+  const json refined = solve_first_run(arm_config(kHostileStart, kHostileGoal, base, nullptr));
   ASSERT_EQ(refined["status"], "converged") << refined["message"];
   EXPECT_GT(refined["statistics"]["nodes"].get<double>(), 50.0);
   EXPECT_GE(refined["statistics"]["refinements"].get<double>(), 1.0);
@@ -171,35 +169,38 @@ TEST(CollocationErrorEstimate, RefinesTheHostilePairToPathTol) {
   // A node cap below what the path needs: inaccurate, saying so.
   json capped = base;
   capped["max_nodes"] = 120;
-  const json stopped = solve(arm_config(kHostileStart, kHostileGoal, capped, nullptr));
+  const json stopped = solve_first_run(arm_config(kHostileStart, kHostileGoal, capped, nullptr));
   EXPECT_EQ(stopped["status"], "inaccurate") << stopped["message"];
   EXPECT_NE(stopped["message"].get<std::string>().find("max_nodes"), std::string::npos);
 }
 
 TEST(TimeLimit, EndsAShootingInsideItsIntegration) {
   // One RK4 shot of 10⁷ steps takes seconds; the limit ends it within its first integration.
-  const json run = solve(arm_config(kStart, kGoal, {{"type", "shooting"}, {"max_time_s", 0.01}},
-                                    {{"type", "rk4"}, {"steps", 10000000}}, 3));
+  const json run =
+      solve_first_run(arm_config(kStart, kGoal, {{"type", "shooting"}, {"max_time_s", 0.01}},
+                                 {{"type", "rk4"}, {"steps", 10000000}}, 3));
   EXPECT_EQ(run["status"], "time_limit") << run["message"];
   EXPECT_LT(run["runtime_s"].get<double>(), 2.0);
 }
 
 TEST(TimeLimit, AutoHandsItsLimitToEveryAttempt) {
-  const json run = solve(arm_config(kStart, kGoal, {{"type", "auto"}, {"max_time_s", 0.01}},
-                                    {{"type", "rk4"}, {"steps", 10000000}}, 3));
+  const json run =
+      solve_first_run(arm_config(kStart, kGoal, {{"type", "auto"}, {"max_time_s", 0.01}},
+                                 {{"type", "rk4"}, {"steps", 10000000}}, 3));
   EXPECT_EQ(run["status"], "time_limit") << run["message"];
   EXPECT_LT(run["runtime_s"].get<double>(), 2.0);
 }
 
 TEST(TimeLimit, ContinuationStopsWithTheTimeLimitStatus) {
-  const json run = solve(arm_config(kStart, kGoal, {{"type", "continuation"}, {"max_time_s", 0.01}},
-                                    {{"type", "rk4"}, {"steps", 10000000}}, 3));
+  const json run =
+      solve_first_run(arm_config(kStart, kGoal, {{"type", "continuation"}, {"max_time_s", 0.01}},
+                                 {{"type", "rk4"}, {"steps", 10000000}}, 3));
   EXPECT_EQ(run["status"], "time_limit") << run["message"];
   EXPECT_LT(run["runtime_s"].get<double>(), 2.0);
 }
 
 TEST(TimeLimit, CollocationSaysTimeLimitNotMaxIterations) {
-  const json run = solve(arm_config(
+  const json run = solve_first_run(arm_config(
       kHostileStart, kHostileGoal,
       {{"type", "collocation"}, {"nodes", 4000}, {"max_time_s", 0.001}, {"max_iterations", 1000}},
       nullptr, 3));

@@ -49,6 +49,7 @@
 #include "multibody_support.h"
 #include "robots/multibody.h"
 #include "robots/robot_model.h"
+#include "test_support.h"
 
 namespace geo::inertial {
 namespace {
@@ -56,19 +57,11 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using multibody::testing::report;
+using tests::make_robot;
 using VectorRef = Eigen::Ref<const VectorXd>;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kPi = std::numbers::pi;
-
-/// A robot of the registry, made as a config makes it.
-std::unique_ptr<RobotModel> make_robot(const nlohmann::json& node) {
-  Params params(node, "robot", nullptr);
-  auto robot =
-      robot_registry().find(params.string("model"), params.field("model")).make(params, "");
-  params.finish();
-  return robot;
-}
 
 /// The product's multibody robots, made once.
 const MultibodyRobot& robot(const std::string& name) {
@@ -465,8 +458,11 @@ TEST(InertialKernels, PivotRatioNearTheStretched3rArm) {
       const double ratio = pivot_ratio(kd.data, arc.metric);
       const MatrixXd G = tensor_of(arc, kd, q);
       const double inv_kappa = 1.0 / condition(G);
+      // rcond of a failed factorisation is undefined (Eigen asserts in a Debug build): 0 then.
+      const Eigen::LLT<MatrixXd> llt(G);
+      const double llt_rcond = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
       std::printf("[ measured ] %-10s %-9.1e %-10.3e %-10.3e %-10.3e %s\n",
-                  which == 0 ? "theta3->0" : "r->0", t, ratio, inv_kappa, G.llt().rcond(),
+                  which == 0 ? "theta3->0" : "r->0", t, ratio, inv_kappa, llt_rcond,
                   ok ? "regular" : "singular");
       // 1/κ₂ from the eigen-solver is itself noise below ~ε: the bound is checked to 1e-16.
       EXPECT_GE(ratio, inv_kappa * (1 - 1e-6) - 1e-16) << "t = " << t;

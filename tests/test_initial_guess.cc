@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "experiment_test_support.h"
 #include "experiments/experiment.h"
 #include "test_support.h"
 
@@ -16,6 +17,8 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::error_path;
+using tests::solve_first_run;
 
 /// The long motion of long_motion_3r.json, which single shooting from the joint line fails.
 json long_motion(const json& bvp, int steps = 400) {
@@ -30,29 +33,24 @@ json long_motion(const json& bvp, int steps = 400) {
               {"runs", json::array({run})}};
 }
 
-json solve(const json& config) {
-  Experiment ex = load_experiment(config);
-  return run_experiment(ex, {}, nullptr)["runs"][0];
-}
-
 TEST(InitialGuess, TaskLineStartsSingleShootingAtTheStraightLineGeodesic) {
-  const json joint = solve(long_motion({{"type", "shooting"}, {"tol", 1e-11}}));
+  const json joint = solve_first_run(long_motion({{"type", "shooting"}, {"tol", 1e-11}}));
   EXPECT_NE(joint["status"], "converged");  // the documented failure from the joint line
-  const json task =
-      solve(long_motion({{"type", "shooting"}, {"tol", 1e-11}, {"initial_guess", "task_line"}}));
+  const json task = solve_first_run(
+      long_motion({{"type", "shooting"}, {"tol", 1e-11}, {"initial_guess", "task_line"}}));
   ASSERT_EQ(task["status"], "converged") << task["message"];
   EXPECT_LE(task["iterations"].get<int>(), 2);
   EXPECT_LT(task["measures"]["reference_error"].get<double>(), 1e-9);
 }
 
 TEST(InitialGuess, TaskLineNodesStartCollocationAndMultipleShootingNearTheSolution) {
-  const json coll_joint = solve(long_motion({{"type", "collocation"}, {"nodes", 60}}));
-  const json coll_task =
-      solve(long_motion({{"type", "collocation"}, {"nodes", 60}, {"initial_guess", "task_line"}}));
+  const json coll_joint = solve_first_run(long_motion({{"type", "collocation"}, {"nodes", 60}}));
+  const json coll_task = solve_first_run(
+      long_motion({{"type", "collocation"}, {"nodes", 60}, {"initial_guess", "task_line"}}));
   ASSERT_EQ(coll_task["status"], "converged") << coll_task["message"];
   ASSERT_EQ(coll_joint["status"], "converged") << coll_joint["message"];
   EXPECT_LT(coll_task["iterations"].get<int>(), coll_joint["iterations"].get<int>());
-  const json ms = solve(long_motion(
+  const json ms = solve_first_run(long_motion(
       {{"type", "shooting"}, {"segments", 4}, {"tol", 1e-11}, {"initial_guess", "task_line"}},
       100));
   ASSERT_EQ(ms["status"], "converged") << ms["message"];
@@ -71,9 +69,9 @@ TEST(InitialGuess, RedundantRobotReachesTheSameGeodesicFromTheTaskLine) {
         {"runs",
          {{{"label", "r"}, {"bvp", bvp}, {"integrator", {{"type", "rk4"}, {"steps", 50}}}}}}};
   };
-  const json a = solve(panda({{"type", "shooting"}, {"tol", 1e-11}}));
-  const json b =
-      solve(panda({{"type", "shooting"}, {"tol", 1e-11}, {"initial_guess", "task_line"}}));
+  const json a = solve_first_run(panda({{"type", "shooting"}, {"tol", 1e-11}}));
+  const json b = solve_first_run(
+      panda({{"type", "shooting"}, {"tol", 1e-11}, {"initial_guess", "task_line"}}));
   ASSERT_EQ(a["status"], "converged");
   ASSERT_EQ(b["status"], "converged") << b["message"];
   double worst = 0.0;
@@ -85,17 +83,9 @@ TEST(InitialGuess, RedundantRobotReachesTheSameGeodesicFromTheTaskLine) {
 }
 
 TEST(InitialGuess, AGivenVelocityAndBadGuessesAreChecked) {
-  const json given = solve(
+  const json given = solve_first_run(
       long_motion({{"type", "shooting"}, {"tol", 1e-11}, {"initial_guess", {1.0, 2.0, 3.0}}}));
   EXPECT_NE(given["status"], "invalid_input");
-  const auto error_path = [](const json& config) {
-    try {
-      load_experiment(config);
-    } catch (const ConfigError& e) {
-      return e.path();
-    }
-    return std::string();
-  };
   EXPECT_EQ(error_path(long_motion({{"type", "shooting"}, {"initial_guess", "straight"}})),
             "runs[0].bvp.initial_guess");
   EXPECT_EQ(error_path(long_motion({{"type", "shooting"}, {"initial_guess", {1.0, 2.0}}})),

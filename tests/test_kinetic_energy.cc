@@ -46,7 +46,9 @@ const TaskMap& link1_end(const PaperMobile3r& robot) { return *robot.point_masse
 const TaskMap& elbow(const PaperMobile3r& robot) { return *robot.point_masses()[1].map; }
 
 Eigen::Vector3d random_masses(std::mt19937& rng) {
-  return Eigen::Vector3d(uniform(rng, 0.0, 2.0), uniform(rng, 0.2, 2.0), uniform(rng, 0.2, 2.0));
+  const double m_ee = uniform(rng, 0.2, 2.0);  // last first, as tests::uniform_vector
+  const double m_elbow = uniform(rng, 0.2, 2.0);
+  return Eigen::Vector3d(uniform(rng, 0.0, 2.0), m_elbow, m_ee);
 }
 
 /// Masses (m1, m_elbow, m_ee) in closed form: G is block diagonal, with
@@ -318,9 +320,9 @@ TEST(KineticEnergyMetric, GeneralCodePathIdentities) {
     ASSERT_EQ(metric.dimension(), 2);
     Eigen::Vector3d q3;
     do {
-      q3 = Eigen::Vector3d(uniform(rng, -3.0, 3.0), uniform(rng, -3.0, 3.0), theta3);
+      q3 << tests::uniform_vector<2>(rng, -3.0, 3.0), theta3;
     } while (!away_from_kinetic_singularity(q3, 0.3));
-    const Eigen::Vector2d q(q3[0], q3[1]), v(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0));
+    const Eigen::Vector2d q(q3[0], q3[1]), v = tests::uniform_vector<2>(rng, -1.0, 1.0);
     Eigen::MatrixXd G(2, 2);
     metric.tensor(q, G);
     const Eigen::Matrix3d G3 = closed_form_mass_matrix(p, m, q3);

@@ -527,10 +527,10 @@ TEST(ArcLengthMetric, NonSquareTaskMapIdentities) {
     const double rho = std::hypot(p.l2 + p.l3 * std::cos(theta3), p.l3 * std::sin(theta3));
     Eigen::Vector3d q3;
     do {
-      q3 = Eigen::Vector3d(tests::uniform(rng, -3.0, 3.0), tests::uniform(rng, -3.0, 3.0), theta3);
+      q3 << tests::uniform_vector<2>(rng, -3.0, 3.0), theta3;
     } while (std::abs(wrist_radius(p, q3)) < 0.2 * rho);
     const Eigen::Vector2d q = q3.head<2>();
-    const Eigen::Vector2d v(tests::uniform(rng, -1.0, 1.0), tests::uniform(rng, -1.0, 1.0));
+    const Eigen::Vector2d v = tests::uniform_vector<2>(rng, -1.0, 1.0);
 
     // G is the (θ1, θ2) block of the 3R metric: diag(r², ρ²).
     Eigen::MatrixXd G(2, 2);

@@ -28,30 +28,14 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::make_metric;
+using tests::make_robot;
+using tests::max_abs_diff;
+using tests::random_configuration;
 using tests::record;
 using tests::uniform;
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// The robot of a config's `robot` object, made as `geodesic run` makes it (the registry entry,
-/// then finish() on the object).
-std::unique_ptr<RobotModel> make_robot(const json& node) {
-  Params params(node, "robot", nullptr);
-  auto robot =
-      robot_registry().find(params.string("model"), params.field("model")).make(params, "");
-  params.finish();
-  return robot;
-}
-
-std::unique_ptr<Metric> make_metric(const std::string& type, const RobotModel& robot) {
-  const json node = {{"type", type}};
-  Params params(node, "metric", nullptr);
-  auto metric =
-      metric_registry().find(params.string("type"), params.field("type")).make(params, robot);
-  params.finish();
-  return metric;
-}
 
 Eigen::MatrixXd tensor(const Metric& metric, const Eigen::VectorXd& q) {
   Eigen::MatrixXd G(q.size(), q.size());
@@ -68,10 +52,6 @@ std::string error_path(const json& node) {
   }
   ADD_FAILURE() << "no ConfigError for " << node.dump();
   return "";
-}
-
-double max_abs_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return (A - B).cwiseAbs().maxCoeff();
 }
 
 Eigen::Matrix3d rot_z(double a) {
@@ -93,18 +73,6 @@ Eigen::Matrix3d rpy_matrix(double roll, double pitch, double yaw) {
   Rx << 1, 0, 0, 0, std::cos(roll), -std::sin(roll), 0, std::sin(roll), std::cos(roll);
   Ry << std::cos(pitch), 0, std::sin(pitch), 0, 1, 0, -std::sin(pitch), 0, std::cos(pitch);
   return rot_z(yaw) * Ry * Rx;
-}
-
-/// A uniform configuration within the joint limits; [−π, π] where a joint is unbounded (X and Y
-/// too: any value will do).
-Eigen::VectorXd random_configuration(const RobotModel& robot, std::mt19937& rng) {
-  Eigen::VectorXd q(robot.dof());
-  for (int i = 0; i < robot.dof(); ++i) {
-    const JointInfo& j = robot.joints()[static_cast<size_t>(i)];
-    q[i] = uniform(rng, std::isfinite(j.lower) ? j.lower : -kPi,
-                   std::isfinite(j.upper) ? j.upper : kPi);
-  }
-  return q;
 }
 
 // ---------------------------------------------------------------------------------------------

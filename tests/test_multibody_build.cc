@@ -12,6 +12,7 @@
 
 #include "multibody_support.h"
 #include "robots/multibody_build.h"
+#include "test_support.h"
 // The definitions of multibody_support.h, compiled here once for every multibody test (see
 // multibody_support.h for why they are not a test file or a header of their own).
 #include "multibody_support.cc"
@@ -21,20 +22,12 @@ namespace {
 
 using testing::frame_id;
 using testing::report;
+using testing::rounds_to;
+using tests::max_abs_diff;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Whether x printed to 4 decimals reads `printed`, as the toolbox's check values are.
-bool rounds_to(double x, double printed) {
-  return std::round(x * 1e4) == std::round(printed * 1e4);
-}
-
-/// Largest entry of |A − B|.
-double max_abs_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return (A - B).cwiseAbs().maxCoeff();
-}
 
 // --- dh_table_error ------------------------------------------------------------------------------
 
@@ -219,7 +212,8 @@ TEST(PaperArm, PositionIsTheClosedForm) {
   for (int trial = 0; trial < 200; ++trial) {
     const double l2 = length(rng), l3 = length(rng), d = offset(rng), h = offset(rng);
     const pinocchio::Model model = build_dh_model(testing::paper_arm_table(l2, l3, d, h));
-    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
+    Eigen::Vector3d q;
+    for (int i = 2; i >= 0; --i) q[i] = angle(rng);  // last first, as tests::uniform_vector
     const double c1 = std::cos(q[0]), s1 = std::sin(q[0]), c2 = std::cos(q[1]), s2 = std::sin(q[1]),
                  c23 = std::cos(q[1] + q[2]), s23 = std::sin(q[1] + q[2]);
     const double r = l2 * c2 + l3 * c23;
@@ -240,9 +234,11 @@ TEST(PaperArm, MassMatrixIsThePointMassMetric) {
     const bool unit = trial % 4 != 0;
     const double m_elbow = unit ? 1.0 : 1.7, m_ee = unit ? 1.0 : 0.6;
     const double l2 = length(rng), l3 = length(rng);
+    const double h = offset(rng), d = offset(rng);  // last first, as GCC evaluated the arguments
     const pinocchio::Model model =
-        build_dh_model(testing::paper_arm_table(l2, l3, offset(rng), offset(rng), m_elbow, m_ee));
-    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
+        build_dh_model(testing::paper_arm_table(l2, l3, d, h, m_elbow, m_ee));
+    Eigen::Vector3d q;
+    for (int i = 2; i >= 0; --i) q[i] = angle(rng);  // last first, as tests::uniform_vector
     const Eigen::MatrixXd M = testing::mass_matrix(model, q);
 
     // Σ m Jᵀ J over the two point masses: the elbow is the origin of frame {3}, the end point the

@@ -33,7 +33,11 @@
 namespace geo {
 namespace {
 
+using multibody::testing::rounds_to;
 using nlohmann::json;
+using tests::make_metric;
+using tests::max_abs_diff;
+using tests::random_configuration;
 using tests::record;
 using tests::uniform;
 
@@ -44,14 +48,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// against (CMake compiles with absolute source paths, so __FILE__ is absolute).
 const std::string kDataDir = (std::filesystem::path(__FILE__).parent_path() / "data").string();
 
-/// The robot of a config's `robot` object, made as `geodesic run` makes it: the registry entry
-/// of `model`, then finish() on the object (unknown keys are errors).
+/// The robot of a config's `robot` object, made as `geodesic run` makes it (unknown keys are
+/// errors), with relative URDF names resolved against kDataDir.
 std::unique_ptr<RobotModel> make_robot(const json& node) {
-  Params params(node, "robot", nullptr);
-  auto robot =
-      robot_registry().find(params.string("model"), params.field("model")).make(params, kDataDir);
-  params.finish();
-  return robot;
+  return tests::make_robot(node, kDataDir);
 }
 
 /// The multibody robot behind `robot`; throws (a test failure) for a closed-form model.
@@ -60,34 +60,6 @@ const MultibodyRobot& as_multibody(const RobotModel& robot) {
     throw std::logic_error(std::string(robot.name()) + " is not a multibody robot");
   }
   return *robot.multibody();
-}
-
-/// The metric `type` of the registry on `robot`, with the other parameters of `node`.
-std::unique_ptr<Metric> make_metric(const std::string& type, const RobotModel& robot,
-                                    json node = json::object()) {
-  node["type"] = type;
-  Params params(node, "metric", nullptr);
-  auto metric =
-      metric_registry().find(params.string("type"), params.field("type")).make(params, robot);
-  params.finish();
-  return metric;
-}
-
-/// A uniform configuration within the joint limits, `margin` inside finite ones; [−π, π] where a
-/// joint is unbounded.
-Eigen::VectorXd random_configuration(const RobotModel& robot, std::mt19937& rng,
-                                     double margin = 0.0) {
-  Eigen::VectorXd q(robot.dof());
-  for (int i = 0; i < robot.dof(); ++i) {
-    const JointInfo& j = robot.joints()[static_cast<size_t>(i)];
-    q[i] = uniform(rng, std::isfinite(j.lower) ? j.lower + margin : -kPi,
-                   std::isfinite(j.upper) ? j.upper - margin : kPi);
-  }
-  return q;
-}
-
-double max_abs_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return (A - B).cwiseAbs().maxCoeff();
 }
 
 /// Rz(yaw) Ry(pitch) Rx(roll), the URDF convention, from the elementary matrices.
@@ -187,11 +159,6 @@ TEST(BuiltinRobots, LoadThroughTheRegistryWithTheirJointsAndFrames) {
 
 // ---------------------------------------------------------------------------------------------
 // Corke's check values
-
-/// Whether x printed to 4 decimals reads `printed`, as the toolbox's check values are.
-bool rounds_to(double x, double printed) {
-  return std::round(x * 1e4) == std::round(printed * 1e4);
-}
 
 /// Corke's Panda (mdl_panda), modified DH, as a `dh` robot config: (a_{k−1}, d_k, α_{k−1}) and
 /// the flange tool transl(0, 0, 0.103)·rotz(−π/4).

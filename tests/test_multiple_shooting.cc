@@ -69,10 +69,10 @@ TEST(MultipleShooting, PaperCaseMatchesTheClosedFormAndSingleShooting) {
     const BvpResult r = shooting.solve(problem);
     ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
     EXPECT_LE(r.boundary_error, 1e-12);
-    EXPECT_EQ(r.statistics.at("segments"), S);
-    EXPECT_LE(r.statistics.at("max_continuity_defect"), 1e-12);
-    EXPECT_EQ(r.statistics.at("integrator_steps"),
-              r.statistics.at("integrations") * ((400 + S - 1) / S));
+    const ShootingStatistics& statistics = r.statistics.shooting.value();
+    EXPECT_EQ(statistics.segments, S);
+    EXPECT_LE(statistics.max_continuity_defect, 1e-12);
+    EXPECT_EQ(statistics.integrator_steps, statistics.integrations * ((400 + S - 1) / S));
     EXPECT_NE(r.message.find("converged after"), std::string::npos) << r.message;
     ASSERT_EQ(r.trajectory.q.rows(), 201);
     EXPECT_EQ(r.trajectory.t, problem.t_samples);
@@ -109,7 +109,7 @@ TEST(MultipleShooting, NewtonConvergesQuadratically) {
       if (k == 4) p.on_iteration = [&](int, double error) { seen.push_back(error); };
       const BvpResult r = shooting.solve(p);
       ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
-      e.push_back(std::max(r.boundary_error, r.statistics.at("max_continuity_defect")));
+      e.push_back(std::max(r.boundary_error, r.statistics.shooting.value().max_continuity_defect));
       boundary.push_back(r.boundary_error);
       record(std::string("S").append(std::to_string(S)).append("_e").append(std::to_string(k)),
              e.back());
@@ -194,7 +194,7 @@ TEST(MultipleShooting, LongMotionDefeatsSingleShootingButNotFourSegments) {
   const BvpResult r = four.solve(problem);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_LE(r.boundary_error, 1e-12);
-  EXPECT_LE(r.statistics.at("max_continuity_defect"), 1e-12);
+  EXPECT_LE(r.statistics.shooting.value().max_continuity_defect, 1e-12);
   ASSERT_EQ(r.trajectory.q.rows(), 201);
   const double err = closed_form_error(c, r.trajectory, p0, p1);
   record("closed_form_error", err);

@@ -38,7 +38,7 @@ namespace {
 using tests::collocation_options;
 using tests::dense_jacobian;
 using tests::record;
-using tests::uniform_times;
+using tests::sample_times;
 
 constexpr double kMass = 20.0;       // platform mass m (kg)
 constexpr double kYawInertia = 1.5;  // platform yaw inertia I (kg m²)
@@ -147,6 +147,13 @@ Evaluation evaluate(NoSlipTranscription& nlp, const Eigen::VectorXd& x) {
   return e;
 }
 
+/// A no-slip collocation solve's statistics (bad_optional_access, a test failure, without).
+const CollocationStatistics& statistics_of(const BvpResult& r) {
+  return r.statistics.collocation.value();
+}
+/// Its discrete energy E.
+double energy_of(const BvpResult& r) { return statistics_of(r).no_slip.value().energy; }
+
 Eigen::MatrixXd dense_hessian(NoSlipTranscription& nlp, const Eigen::VectorXd& x, double sigma,
                               const Eigen::VectorXd& lambda) {
   EXPECT_TRUE(nlp.evaluate(x.data()));
@@ -244,11 +251,11 @@ TEST_P(BarePlatform, StraightDriveIsTheJointLineWithEnergyML2) {
   const Eigen::Vector3d q0(0.4, -0.2, psi);
   const Eigen::Vector3d q1 = q0 + Eigen::Vector3d(L * std::cos(psi + heading_offset),
                                                   L * std::sin(psi + heading_offset), 0.0);
-  const std::vector<double> t = uniform_times(41);
+  const std::vector<double> t = sample_times(41);
   const BvpResult r = solve(c, q0, q1, collocation_options(100, scheme), t);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_EQ(r.boundary_error, 0.0);
-  EXPECT_NEAR(r.statistics.at("energy"), kMass * L * L, 1e-12 * kMass * L * L);
+  EXPECT_NEAR(energy_of(r), kMass * L * L, 1e-12 * kMass * L * L);
   EXPECT_LE((r.initial_velocity - (q1 - q0)).cwiseAbs().maxCoeff(), 1e-12);
   for (size_t i = 0; i < t.size(); ++i) {
     const auto row = static_cast<Eigen::Index>(i);
@@ -264,10 +271,9 @@ TEST_P(BarePlatform, TurnInPlaceHasEnergyIDeltaPhi2) {
   const MobileCase c = make_case(0, heading_offset);
   const double dphi = 1.3;
   const Eigen::Vector3d q0(0.4, -0.2, 0.3), q1(0.4, -0.2, 0.3 + dphi);
-  const BvpResult r = solve(c, q0, q1, collocation_options(100, scheme), uniform_times(41));
+  const BvpResult r = solve(c, q0, q1, collocation_options(100, scheme), sample_times(41));
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
-  EXPECT_NEAR(r.statistics.at("energy"), kYawInertia * dphi * dphi,
-              1e-12 * kYawInertia * dphi * dphi);
+  EXPECT_NEAR(energy_of(r), kYawInertia * dphi * dphi, 1e-12 * kYawInertia * dphi * dphi);
   EXPECT_LE((r.trajectory.q.col(0).array() - q0[0]).abs().maxCoeff(), 1e-12);
   EXPECT_LE((r.trajectory.q.col(1).array() - q0[1]).abs().maxCoeff(), 1e-12);
 }
@@ -291,9 +297,9 @@ TEST(NoSlipCollocation, SidewaysMoveManoeuvresAtMoreEnergyThanSliding) {
   const double d = 0.5;
   const Eigen::Vector3d q0(0.0, 0.0, 0.0), q1(0.0, d, 0.0);
   const BvpResult r = solve(c, q0, q1, collocation_options(100, CollocationScheme::kHermiteSimpson),
-                            uniform_times(401));
+                            sample_times(401));
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
-  const double energy = r.statistics.at("energy"), sliding = kMass * d * d;
+  const double energy = energy_of(r), sliding = kMass * d * d;
   record("energy_ratio_to_sliding", energy / sliding);
   record("iterations", r.iterations);
   EXPECT_GT(energy, sliding * (1.0 + 1e-3));
@@ -308,11 +314,11 @@ TEST(NoSlipCollocation, ConstraintHoldsAlongThePlanAndAtTheNodes) {
     const int n = c.dof();
     const int nodes = 40;
     // At the node times, then between them.
-    for (const std::vector<double>& t : {uniform_times(nodes), uniform_times(1001)}) {
+    for (const std::vector<double>& t : {sample_times(nodes), sample_times(1001)}) {
       const BvpResult r =
           solve(c, arm_start(n), arm_goal(n), collocation_options(nodes, scheme), t);
       ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
-      EXPECT_LE(r.statistics.at("max_defect"), 1e-10);
+      EXPECT_LE(statistics_of(r).max_defect, 1e-10);
       EXPECT_LE(worst_lateral_speed(*c.drive, r.trajectory), 1e-12);
       EXPECT_LE(std::abs(c.drive->lateral_speed(arm_start(n), r.initial_velocity)), 1e-12);
       // The interpolant passes through the ends, and q̇ = B(q) u is the start's velocity.
@@ -375,7 +381,7 @@ TEST(NoSlipCollocation, EnergyConvergesAtTheSchemesOrders) {
   fine.tol = 1e-12;
   const BvpResult ref = solve(c, arm_start(n), arm_goal(n), fine);
   ASSERT_EQ(ref.status, SolveStatus::kConverged) << ref.message;
-  const double E = ref.statistics.at("energy");
+  const double E = energy_of(ref);
   for (const auto& [scheme, order, name, grids] :
        {std::tuple{CollocationScheme::kHermiteSimpson, 4.0, "hermite_simpson",
                    std::vector<int>{9, 17, 33}},
@@ -389,7 +395,7 @@ TEST(NoSlipCollocation, EnergyConvergesAtTheSchemesOrders) {
       o.speed_tol = 1.0;  // coarse on purpose: 9 nodes leave the speed drift above 1e-3
       const BvpResult r = solve(c, arm_start(n), arm_goal(n), o);
       ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
-      errors.push_back(std::abs(r.statistics.at("energy") - E));
+      errors.push_back(std::abs(energy_of(r) - E));
     }
     tests::expect_observed_orders(errors, order, name);
   }
@@ -409,22 +415,22 @@ TEST(NoSlipCollocation, HessianModesReachTheSameMinimum) {
   CollocationOptions lbfgs = exact;
   lbfgs.hessian = CollocationOptions::Hessian::kLimitedMemory;
   lbfgs.max_iterations = 1000;
-  const std::vector<double> t = uniform_times(51);
+  const std::vector<double> t = sample_times(51);
   const BvpResult a = solve(c, arm_start(n), arm_goal(n), exact, t);
   const BvpResult b = solve(c, arm_start(n), arm_goal(n), lbfgs, t);
   ASSERT_EQ(a.status, SolveStatus::kConverged) << a.message;
   ASSERT_TRUE(b.status == SolveStatus::kConverged || b.status == SolveStatus::kInaccurate)
       << b.message;
-  EXPECT_LE(b.statistics.at("max_defect"), exact.tol);
+  EXPECT_LE(statistics_of(b).max_defect, exact.tol);
   record("iterations_exact", a.iterations);
   record("iterations_limited_memory", b.iterations);
   EXPECT_LT(a.iterations, b.iterations);
-  EXPECT_GT(a.statistics.at("hessian_evaluations"), 0.0);
-  EXPECT_EQ(b.statistics.at("hessian_evaluations"), 0.0);
-  const double E = a.statistics.at("energy");
-  record("energy_difference", std::abs(a.statistics.at("energy") - b.statistics.at("energy")) / E);
+  EXPECT_GT(statistics_of(a).hessian_evaluations, 0);
+  EXPECT_EQ(statistics_of(b).hessian_evaluations, 0);
+  const double E = energy_of(a);
+  record("energy_difference", std::abs(energy_of(a) - energy_of(b)) / E);
   record("q_difference", tests::max_abs(a.trajectory.q - b.trajectory.q));
-  EXPECT_NEAR(a.statistics.at("energy"), b.statistics.at("energy"), 1e-11 * E);
+  EXPECT_NEAR(energy_of(a), energy_of(b), 1e-11 * E);
   EXPECT_LE(tests::max_abs(a.trajectory.q - b.trajectory.q), 1e-5);
 }
 
@@ -451,17 +457,17 @@ TEST(NoSlipCollocation, JointLimitsBoundTheNodes) {
   // Not the speed check's case: the speed of a coarse grid drifts by O(h²), and where the limit
   // is active the motion is no normal extremal.
   o.speed_tol = 1.0;
-  const BvpResult free_run = solve(c, q0, q1, o, uniform_times(40));
+  const BvpResult free_run = solve(c, q0, q1, o, sample_times(40));
   ASSERT_EQ(free_run.status, SolveStatus::kConverged) << free_run.message;
   const double turn = tests::max_abs(free_run.trajectory.q.col(2));
-  BvpProblem problem{c.metric.get(), q0, q1, uniform_times(40)};
+  BvpProblem problem{c.metric.get(), q0, q1, sample_times(40)};
   problem.no_slip = c.drive;
   problem.lower = Eigen::Vector3d(-10.0, -10.0, -0.5 * turn);
   problem.upper = Eigen::Vector3d(10.0, 10.0, 0.5 * turn);
   const BvpResult r = Collocation(o).solve(problem);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_LE(tests::max_abs(r.trajectory.q.col(2)), 0.5 * turn);
-  EXPECT_GT(r.statistics.at("energy"), free_run.statistics.at("energy"));
+  EXPECT_GT(energy_of(r), energy_of(free_run));
 }
 
 TEST(NoSlipCollocation, PaperLikeMobileManipulatorAtOneHundredNodes) {
@@ -473,7 +479,7 @@ TEST(NoSlipCollocation, PaperLikeMobileManipulatorAtOneHundredNodes) {
   q0 << 0.0, 0.0, 0.0, 0.036230, 0.509484, 0.787968;
   q1 << 0.8, 1.5, 0.6, 0.207950, 0.566151, 0.895163;
   Collocation solver(collocation_options(100, CollocationScheme::kHermiteSimpson));
-  BvpProblem problem{c.metric.get(), q0, q1, uniform_times(201)};
+  BvpProblem problem{c.metric.get(), q0, q1, sample_times(201)};
   problem.no_slip = c.drive;
   const BvpResult r = solver.solve(problem);
   ASSERT_EQ(r.status, SolveStatus::kConverged) << r.message;
@@ -493,9 +499,9 @@ TEST(NoSlipCollocation, PaperLikeMobileManipulatorAtOneHundredNodes) {
   EXPECT_EQ(g.iterations, fresh.iterations);
   EXPECT_EQ(tests::max_abs(g.initial_velocity - fresh.initial_velocity), 0.0);
   const double geodesic_energy = c.metric->speed(q0, g.initial_velocity);
-  record("energy_ratio_to_sliding", r.statistics.at("energy") / geodesic_energy);
+  record("energy_ratio_to_sliding", energy_of(r) / geodesic_energy);
   EXPECT_GT(std::abs(c.drive->lateral_speed(q0, g.initial_velocity)), 1e-3);
-  EXPECT_GT(r.statistics.at("energy"), geodesic_energy * (1.0 + 1e-6));
+  EXPECT_GT(energy_of(r), geodesic_energy * (1.0 + 1e-6));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "core/finite_difference.h"
 #include "core/params.h"
 #include "metrics/metric.h"
 #include "robots/drive_base.h"
@@ -115,7 +116,7 @@ TEST(NoSlipFlow, IsHamiltonsFlowOfTheSubRiemannianHamiltonian) {
     VectorXd dH_dq(n);
     for (int k = 0; k < n; ++k) {
       VectorXd qkp = q, qkm = q;
-      const double hk = tests::kFdStep * std::max(1.0, std::abs(q[k]));
+      const double hk = central_difference_step(q[k]);
       qkp[k] += hk;
       qkm[k] -= hk;
       dH_dq[k] = (hamiltonian(b, qkp, p) - hamiltonian(b, qkm, p)) / (2.0 * hk);
@@ -144,7 +145,7 @@ TEST(NoSlipFlow, JacobianMatchesCentralDifferences) {
     VectorXd fp(2 * n), fm(2 * n);
     for (int c = 0; c < 2 * n; ++c) {
       VectorXd xp = x, xm = x;
-      const double h = tests::kFdStep * std::max(1.0, std::abs(x[c]));
+      const double h = central_difference_step(x[c]);
       xp[c] += h;
       xm[c] -= h;
       ASSERT_EQ(flow.base_rhs(0.0, xp, fp), 0);

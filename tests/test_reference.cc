@@ -22,11 +22,13 @@
 #include "solvers/bvp_solver.h"
 #include "solvers/integrator.h"
 #include "solvers/rk4.h"
+#include "test_support.h"
 
 namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::make_robot;
 
 /// The keys a row documents: "rtol, atol" → {rtol, atol}.
 std::vector<std::string> keys_of(const ParamDoc& row) {
@@ -164,15 +166,6 @@ TEST(Reference, BvpStrategyKeysAreTheDocumentedOnes) {
          << "." << row.name << " = " << literal;
     }
   }
-}
-
-std::unique_ptr<RobotModel> make_robot(const json& node) {
-  json config = node;
-  Params params(config, "robot", nullptr);
-  const std::string model = params.string("model");
-  auto robot = robot_registry().find(model, "robot.model").make(params, "");
-  params.finish();
-  return robot;
 }
 
 TEST(Reference, MetricKeysAreTheDocumentedOnes) {

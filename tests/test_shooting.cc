@@ -30,15 +30,10 @@ using tests::kP2;
 using tests::max_abs;
 using tests::PaperCase;
 using tests::record;
+using tests::sample_times;
+using tests::StraightLine;
 
 constexpr int kSamples = 201;
-
-std::vector<double> sample_times() {
-  std::vector<double> t(kSamples);
-  for (int i = 0; i < kSamples; ++i)
-    t[static_cast<size_t>(i)] = static_cast<double>(i) / (kSamples - 1);
-  return t;
-}
 
 ShootingOptions paper_options() {
   ShootingOptions o;
@@ -48,29 +43,12 @@ ShootingOptions paper_options() {
 }
 
 BvpResult solve(const PaperCase& c, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal,
-                const ShootingOptions& options, std::vector<double> t_samples = sample_times()) {
+                const ShootingOptions& options,
+                std::vector<double> t_samples = sample_times(kSamples)) {
   Shooting shooting(options, std::make_unique<Rk4>(400));
   const BvpProblem problem{&c.metric, q_start, q_goal, std::move(t_samples)};
   return shooting.solve(problem);
 }
-
-/// The closed-form geodesic on one IK branch: q(t) = IK(P1 + t (P2 − P1)) and
-/// q̇(t) = J(q(t))⁻¹ (P2 − P1), since the task point moves at the constant velocity P2 − P1.
-struct StraightLine {
-  const PaperCase& c;
-  const char* elbow;
-  Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), elbow); }
-  Eigen::VectorXd qd(double t) const {
-    TaskJet jet;
-    c.robot.task_map().evaluate(q(t), jet);
-    return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
-  }
-  /// q̈ by central differences of the analytic q̇ (error ~ε^(2/3), independent of the metric).
-  Eigen::VectorXd qdd(double t) const {
-    const double h = tests::kFdStep;
-    return (qd(t + h) - qd(t - h)) / (2.0 * h);
-  }
-};
 
 bool all_finite(const Trajectory& traj) {
   return traj.q.allFinite() && traj.qd.allFinite() && traj.qdd.allFinite() && traj.qddd.allFinite();
@@ -222,7 +200,9 @@ TEST(PaperShooting, NewtonConvergesQuadratically) {
     ASSERT_EQ(r.status, SolveStatus::kMaxIterations) << r.message;
     ASSERT_EQ(r.iterations, k);
     e.push_back(r.boundary_error);
-    record("e" + std::to_string(k), r.boundary_error);
+    std::string name = "e";  // not "e" + to_string(k): GCC 12 warns falsely (-Wrestrict)
+    name += std::to_string(k);
+    record(name, r.boundary_error);
   }
   // Quadratic: e_{k+1} <= C e_k² while e_k is above round-off (observed C ≈ 0.6), so the
   // number of correct digits doubles; and super-linear: the ratios e_{k+1}/e_k shrink.
@@ -258,7 +238,7 @@ TEST(PaperShooting, Deterministic) {
   const PaperCase c;
   const Eigen::VectorXd q_start = c.ik(kP1, "up"), q_goal = c.ik(kP2, "up");
   Shooting shooting(paper_options(), std::make_unique<Rk4>(400));
-  const BvpProblem problem{&c.metric, q_start, q_goal, sample_times()};
+  const BvpProblem problem{&c.metric, q_start, q_goal, sample_times(kSamples)};
   const BvpResult first = shooting.solve(problem);
   const BvpResult second = shooting.solve(problem);                    // same solver object
   const BvpResult fresh = solve(c, q_start, q_goal, paper_options());  // a new one
@@ -366,7 +346,7 @@ TEST(ShootingStatus, OverflowingStageIsReportedWithoutNaN) {
   const Eigen::VectorXd q_start = position_ik(robot, Eigen::Vector3d(0.8, 0.01, 0.0), {}).q;
   const Eigen::VectorXd q_goal = position_ik(robot, Eigen::Vector3d(-0.8, 0.01, 0.0), {}).q;
   Shooting shooting(paper_options(), std::make_unique<Rk4>(400));
-  const BvpResult r = shooting.solve(BvpProblem{&metric, q_start, q_goal, sample_times()});
+  const BvpResult r = shooting.solve(BvpProblem{&metric, q_start, q_goal, sample_times(kSamples)});
   EXPECT_NE(r.status, SolveStatus::kConverged) << r.message;
   EXPECT_EQ(r.message.find("nan"), std::string::npos) << r.message;
   expect_reported_values_finite(r);
@@ -385,7 +365,7 @@ TEST(ShootingStatus, InvalidInputIsReportedWithTheBrokenRule) {
     EXPECT_EQ(r.rhs_evaluations, 0);
     EXPECT_TRUE(r.trajectory.empty());
   };
-  const BvpProblem good{&c.metric, q_start, q_goal, sample_times()};
+  const BvpProblem good{&c.metric, q_start, q_goal, sample_times(kSamples)};
   expect_invalid(BvpProblem{nullptr, q_start, q_goal, {}}, paper_options(), "metric");
   expect_invalid(BvpProblem{&c.metric, Eigen::Vector2d(0.1, 0.2), q_goal, {}}, paper_options(),
                  "q_start");

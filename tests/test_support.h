@@ -1,20 +1,28 @@
-// Shared helpers of the unit tests: random configurations of the paper's 3R arm, the paper's
-// reachable case (docs/theory.md §7, finding 1) and central finite differences.
+// Shared helpers of the unit tests: random configurations of the paper's 3R arm and of any
+// robot, sample times, robots and metrics built from config objects, the paper's reachable case
+// (docs/theory.md §7, finding 1) with its closed-form geodesic, and central finite differences.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
+#include <span>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
 
+#include "core/finite_difference.h"
+#include "core/params.h"
 #include "metrics/arc_length.h"
 #include "robots/paper_mobile_3r.h"
 
@@ -30,9 +38,10 @@ using closed_form::Vec;
 namespace geo::tests {
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
-/// Step of central differences: truncation (h²/6)|f'''| balances round-off ε|f|/h at h = ε^(1/3),
-/// where both are ≈ ε^(2/3) ≈ 4e-11 relative to the scale of f and its derivatives.
-inline const double kFdStep = std::cbrt(kEps);
+/// Step of central differences in a variable of unit scale: the library's rule at |x| <= 1,
+/// h = ε^(1/3), where truncation (h²/6)|f'''| and round-off ε|f|/h are both ≈ ε^(2/3) ≈ 4e-11
+/// relative to the scale of f and its derivatives (core/finite_difference.h).
+inline const double kFdStep = central_difference_step(0.0);
 /// Tolerance for central differences with kFdStep: √ε, some 400 times the ε^(2/3) error bound,
 /// which leaves room for derivative scales of O(10) yet still exposes any mistake in a
 /// derivative larger than ~1e-8 (a missing term or a wrong sign shows as O(1)).
@@ -46,14 +55,24 @@ inline double uniform(std::mt19937& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
+/// N draws of uniform(lo, hi), the last coordinate drawn first. The order is explicit because a
+/// constructor's arguments are evaluated in an unspecified order (GCC last first, clang first
+/// first): with Vector3d(uniform(rng, ...), ...) the two compilers tested different samples, and
+/// a tolerance met by one sample set could fail on the other. Last first is the order the seeds
+/// of these tests were chosen with (GCC's).
+template <int N>
+Eigen::Matrix<double, N, 1> uniform_vector(std::mt19937& rng, double lo, double hi) {
+  Eigen::Matrix<double, N, 1> x;
+  for (int i = N - 1; i >= 0; --i) x[i] = uniform(rng, lo, hi);
+  return x;
+}
+
 inline Eigen::Vector3d random_angles(std::mt19937& rng) {
-  const double pi = std::numbers::pi;
-  return Eigen::Vector3d(uniform(rng, -pi, pi), uniform(rng, -pi, pi), uniform(rng, -pi, pi));
+  return uniform_vector<3>(rng, -std::numbers::pi, std::numbers::pi);
 }
 
 inline Eigen::Vector3d random_vector(std::mt19937& rng, double scale = 1.0) {
-  return Eigen::Vector3d(uniform(rng, -scale, scale), uniform(rng, -scale, scale),
-                         uniform(rng, -scale, scale));
+  return uniform_vector<3>(rng, -scale, scale);
 }
 
 /// Arbitrary link lengths, arm offset and platform pose.
@@ -90,6 +109,51 @@ inline Eigen::Vector3d random_regular_angles(std::mt19937& rng, const PaperMobil
     const Eigen::Vector3d q = random_angles(rng);
     if (away_from_singularities(p, q, margin)) return q;
   }
+}
+
+/// A uniform random configuration of `robot` inside its joint limits, `margin` (rad or m) away
+/// from the finite ones; [−π, π] where a joint is unbounded.
+inline Eigen::VectorXd random_configuration(const RobotModel& robot, std::mt19937& rng,
+                                            double margin = 0.0) {
+  const double pi = std::numbers::pi;
+  Eigen::VectorXd q(robot.dof());
+  for (int i = 0; i < robot.dof(); ++i) {
+    const JointInfo& j = robot.joints()[static_cast<size_t>(i)];
+    q[i] = uniform(rng, std::isfinite(j.lower) ? j.lower + margin : -pi,
+                   std::isfinite(j.upper) ? j.upper - margin : pi);
+  }
+  return q;
+}
+
+/// `count` equally spaced times i / (count − 1) on [0, 1], both ends included: the sample times
+/// of a run, the node times of a uniform collocation grid.
+inline std::vector<double> sample_times(int count) {
+  std::vector<double> t(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) t[static_cast<size_t>(i)] = static_cast<double>(i) / (count - 1);
+  return t;
+}
+
+/// The robot a config's `robot` object describes, built as load_experiment builds it (files
+/// relative to `base_dir`); every key must be known.
+inline std::unique_ptr<RobotModel> make_robot(const nlohmann::json& node,
+                                              const std::string& base_dir = "") {
+  Params params(node, "robot", nullptr);
+  auto robot =
+      robot_registry().find(params.string("model"), params.field("model")).make(params, base_dir);
+  params.finish();
+  return robot;
+}
+
+/// The metric of `type` on `robot`, with the parameters of `node` (none by default), built as a
+/// config's `metric` object is.
+inline std::unique_ptr<Metric> make_metric(const std::string& type, const RobotModel& robot,
+                                           nlohmann::json node = nlohmann::json::object()) {
+  node["type"] = type;
+  Params params(node, "metric", nullptr);
+  auto metric =
+      metric_registry().find(params.string("type"), params.field("type")).make(params, robot);
+  params.finish();
+  return metric;
 }
 
 /// Central difference of a vector- or matrix-valued f along direction dir, step kFdStep.
@@ -254,6 +318,38 @@ struct PaperCase {
   }
 };
 
+/// The closed-form geodesic of the paper's case on one IK branch: q(t) = IK(P1 + t (P2 − P1))
+/// and q̇(t) = J(q(t))⁻¹ (P2 − P1), since the task point moves at the constant velocity P2 − P1.
+struct StraightLine {
+  const PaperCase& c;
+  const char* elbow = "up";
+  Eigen::VectorXd q(double t) const { return c.ik(kP1 + t * (kP2 - kP1), elbow); }
+  Eigen::VectorXd qd(double t) const {
+    TaskJet jet;
+    c.robot.task_map().evaluate(q(t), jet);
+    return Eigen::Matrix3d(jet.J).partialPivLu().solve(kP2 - kP1);
+  }
+  /// q̈ by central differences of the analytic q̇ (error ~ε^(2/3), independent of the metric).
+  Eigen::VectorXd qdd(double t) const {
+    const double h = kFdStep;
+    return (qd(t + h) - qd(t - h)) / (2.0 * h);
+  }
+};
+
+/// The largest joint error of the sampled q (row i at t[i]) against the closed form
+/// StraightLine on the `elbow` branch.
+inline double paper_line_error(const PaperCase& c, const Eigen::MatrixXd& q,
+                               std::span<const double> t, const char* elbow) {
+  const StraightLine line{c, elbow};
+  double worst = 0.0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    worst = std::max(
+        worst,
+        (q.row(static_cast<Eigen::Index>(i)).transpose() - line.q(t[i])).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
 /// The paper's arm with the elbow locked at θ3: a task map R² → R³ (m > n), so that the
 /// arc-length metric takes its general (non-3×3) code path. Its image is the sphere of radius
 /// ρ = |l2 + l3 e^{iθ3}| about the shoulder, so pullback geodesics are great circles: their task
@@ -316,6 +412,11 @@ class LockedElbowArm final : public closed_form::ClosedFormRobot {
 };
 
 inline double max_abs(const Eigen::MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
+
+/// Largest entry of |A − B|.
+inline double max_abs_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).cwiseAbs().maxCoeff();
+}
 
 /// Records a measured worst-case error in the test's XML report (--gtest_output=xml), so the
 /// margin between an observed error and its tolerance stays visible.

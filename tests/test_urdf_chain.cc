@@ -11,20 +11,18 @@
 
 #include "multibody_support.h"
 #include "robots/multibody_build.h"
+#include "test_support.h"
 
 namespace geo::multibody {
 namespace {
 
 using testing::frame_id;
 using testing::report;
+using tests::max_abs_diff;
 
 const std::string kPanda = testing::robot_data_path("panda_description/urdf/panda.urdf");
 const std::string kUr5 = testing::robot_data_path("ur_description/urdf/ur5_robot.urdf");
 const std::string kBranched = testing::test_data_path("branched_arm.urdf");
-
-double max_abs_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return (A - B).cwiseAbs().maxCoeff();
-}
 
 /// The file model's configuration for chain configuration q: the chain's joints at q (a
 /// continuous joint as (cos θ, sin θ)), every other joint neutral.

@@ -66,7 +66,7 @@ Eigen::Matrix2d exact_pullback(const Eigen::Vector2d& q, const DifferentialDrive
 }
 
 Eigen::Vector2d random_wheels(std::mt19937& rng) {
-  return Eigen::Vector2d(uniform(rng, -3.0, 3.0), uniform(rng, -3.0, 3.0));
+  return tests::uniform_vector<2>(rng, -3.0, 3.0);
 }
 
 /// A configuration with |s| >= 0.2, so that k >= (0.2 r / b)² keeps the exact metric regular.
@@ -119,7 +119,7 @@ TEST(DifferentialDrive, DerivativesMatchFiniteDifferences) {
     const DifferentialDrive drive(p);
     for (int trial = 0; trial < kTrials; ++trial) {
       const Eigen::VectorXd q = random_wheels(rng);
-      const Eigen::VectorXd v = Eigen::Vector2d(uniform(rng, -1, 1), uniform(rng, -1, 1));
+      const Eigen::VectorXd v = tests::uniform_vector<2>(rng, -1.0, 1.0);
       TaskJet jet;
       drive.evaluate(q, jet);
       TaskMat T;
@@ -214,7 +214,7 @@ void check_connection(const Metric& metric, unsigned seed) {
   double worst_dG = 0.0, worst_routes = 0.0, worst_tangent = 0.0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const Eigen::VectorXd q = random_regular_wheels(rng);
-    const Eigen::VectorXd v = Eigen::Vector2d(uniform(rng, -1, 1), uniform(rng, -1, 1));
+    const Eigen::VectorXd v = tests::uniform_vector<2>(rng, -1.0, 1.0);
     Eigen::MatrixXd G(2, 2);
     std::vector<Eigen::MatrixXd> dG;
     metric.tensor_derivatives(q, G, dG);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/params.h"
+#include "experiment_test_support.h"
 #include "experiments/experiment.h"
 #include "test_support.h"
 
@@ -15,6 +16,7 @@ namespace geo {
 namespace {
 
 using nlohmann::json;
+using tests::error_path;
 
 /// The shipped whole-body case: the paper's robot, platform from (0, 0.5, 0) to 1.5 m along
 /// heading 0.6 (eq 14's tie holds at both ends), arm (0.1, 0.5, 0.8) to (0.4, 0.6, 1.0).
@@ -186,15 +188,6 @@ TEST(Timing, ScalingKeepsThePathAndMeetsTheTightestLimit) {
 }
 
 /// The path of the ConfigError that loading `config` throws ("" when none).
-std::string error_path(const json& config) {
-  try {
-    load_experiment(config);
-  } catch (const ConfigError& e) {
-    return e.path();
-  }
-  return "";
-}
-
 TEST(WholeBodyBadInput, ErrorsNameTheField) {
   // no_slip on a robot without a drive base.
   json c = paper_arm({});
