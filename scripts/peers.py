@@ -71,6 +71,18 @@ PEER_DESCRIPTIONS = {
 
 # ---------------------------------------------------------------- problems and the closed form
 
+def finite_or_none(x):
+    """x with every infinite or NaN number replaced by None (JSON null): Python's json writes
+    them as Infinity and NaN, which are not JSON (results/peers.json had them)."""
+    if isinstance(x, float):
+        return x if np.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: finite_or_none(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [finite_or_none(v) for v in x]
+    return x
+
+
 def admissible(q0, q1, t):
     """The closed form exists and is well conditioned: the straight task segment stays on q0's
     IK branch (elbow up), clear of the singular set (θ3 ∈ [0.2, π − 0.2], distance from the waist
@@ -467,7 +479,8 @@ def main():
     }
     doc["wall_s"] = run_s + 2.0    # the solvers' runs, and about 2 s of set-up and tables
     os.makedirs(args.out_dir, exist_ok=True)
-    json.dump(doc, open(os.path.join(args.out_dir, "peers.json"), "w"), indent=1)
+    json.dump(finite_or_none(doc), open(os.path.join(args.out_dir, "peers.json"), "w"), indent=1,
+              allow_nan=False)
     write_markdown(doc, os.path.join(args.out_dir, "PEERS.md"))
     print(f"peers: wrote {args.out_dir}/peers.json and PEERS.md in {doc['wall_s']:.0f} s")
 

@@ -1,5 +1,7 @@
 // The repository's own promises: the figures the README and docs/ show are committed, and only
-// those (results/ stays small: .gitignore lists them, scripts/reproduce.sh draws the rest).
+// those (results/ stays small: .gitignore lists them, scripts/reproduce.sh draws the rest); every
+// committed result is JSON (no NaN or Infinity, which Python's writer and Google Benchmark's
+// emit unless told not to).
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -8,6 +10,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -52,6 +55,16 @@ TEST(Repository, CommittedFiguresAreTheCitedOnes) {
   for (const std::string& figure : cited) {
     EXPECT_TRUE(fs::is_regular_file(kSource / figure)) << figure << " is shown but missing";
   }
+}
+
+TEST(Repository, EveryCommittedResultIsJson) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(kSource / "results")) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    EXPECT_TRUE(nlohmann::json::accept(text_of(entry.path()))) << entry.path();
+  }
+  EXPECT_GT(files, 10);
 }
 
 }  // namespace
