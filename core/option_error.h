@@ -25,6 +25,13 @@ OptionError option_error(std::string field, const Parts&... parts) {
   return OptionError{std::move(field), message.str()};
 }
 
+/// The options' IsValid(error) from their Check(): true without an error, else false with
+/// "field: message" in *error (when given).
+inline bool is_valid(const std::optional<OptionError>& error, std::string* text) {
+  if (error && text != nullptr) *text = error->text();
+  return !error;
+}
+
 /// Throws ConfigError at the option's field of `params` when `error` is set.
 inline void throw_if(const std::optional<OptionError>& error, const Params& params) {
   if (error) throw ConfigError(params.field(error->field), error->message);

@@ -198,11 +198,7 @@ std::optional<OptionError> ArkodeOptions::Check() const {
   return std::nullopt;
 }
 
-bool ArkodeOptions::IsValid(std::string* error) const {
-  const std::optional<OptionError> e = Check();
-  if (e && error != nullptr) *error = e->text();
-  return !e;
-}
+bool ArkodeOptions::IsValid(std::string* error) const { return is_valid(Check(), error); }
 
 struct Arkode::Instance {
   int n = 0;  // state dimension

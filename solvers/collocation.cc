@@ -7,6 +7,7 @@
 
 #include "IpIpoptApplication.hpp"
 #include "core/finite_difference.h"
+#include "core/hermite.h"
 #include "solvers/collocation_support.h"
 #include "solvers/no_slip_collocation.h"
 
@@ -282,11 +283,7 @@ std::optional<OptionError> CollocationOptions::Check() const {
   return std::nullopt;
 }
 
-bool CollocationOptions::IsValid(std::string* error) const {
-  const std::optional<OptionError> e = Check();
-  if (e && error != nullptr) *error = e->text();
-  return !e;
-}
+bool CollocationOptions::IsValid(std::string* error) const { return is_valid(Check(), error); }
 
 // ---------------------------------------------------------------------------------------------
 // The solver
@@ -311,7 +308,7 @@ void sample(const CollocationTranscription& nlp, const std::vector<double>& x,
     const auto a0 = A.col(k), a1 = A.col(k + 1);
     const auto row = static_cast<Eigen::Index>(i);
     if (nlp.scheme() == CollocationScheme::kHermiteSimpson) {
-      const collocation_support::Hermite b(tau / h, h);
+      const CubicHermite b(tau / h, h);
       out.q.row(row) = (b.p[0] * q0 + b.p[1] * v0 + b.p[2] * q1 + b.p[3] * v1).transpose();
       out.qd.row(row) = (b.p[0] * v0 + b.p[1] * a0 + b.p[2] * v1 + b.p[3] * a1).transpose();
       out.qdd.row(row) = (b.dp[0] * v0 + b.dp[1] * a0 + b.dp[2] * v1 + b.dp[3] * a1).transpose();

@@ -3,8 +3,8 @@
 // The pieces shared by the two direct transcriptions of collocation (the Riemannian one,
 // solvers/collocation.h, and the no-slip one, solvers/no_slip_collocation.h): the application
 // with CollocationOptions' settings, the iteration callback's wall-time stop, the mapping of
-// Ipopt's return status to a SolveStatus, the cubic Hermite basis of the interpolants, the
-// transcription as Ipopt's TNLP and the steps of a solve that both kinds report alike.
+// Ipopt's return status to a SolveStatus, the transcription as Ipopt's TNLP and the steps of a
+// solve that both kinds report alike.
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,6 @@
 
 #include "IpIpoptApplication.hpp"
 #include "IpTNLP.hpp"
-#include "core/hermite.h"
 #include "solvers/bvp_solver.h"
 #include "solvers/collocation.h"
 
@@ -68,9 +67,6 @@ class IterationMonitor {
 SolveStatus solve_status(Ipopt::ApplicationReturnStatus status, bool timed_out, double max_defect,
                          const CollocationOptions& options, const char* infeasible_hint,
                          std::ostream& msg);
-
-/// The cubic Hermite basis of the interpolants (core/hermite.h).
-using Hermite = CubicHermite;
 
 /// A direct transcription as Ipopt's TNLP. Transcription (CollocationTranscription,
 /// NoSlipTranscription) lays node k's q_k out at node_offset(k) and provides the sizes,

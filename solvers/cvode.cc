@@ -157,11 +157,7 @@ std::optional<OptionError> CvodeOptions::Check() const {
   return std::nullopt;
 }
 
-bool CvodeOptions::IsValid(std::string* error) const {
-  const std::optional<OptionError> e = Check();
-  if (e && error != nullptr) *error = e->text();
-  return !e;
-}
+bool CvodeOptions::IsValid(std::string* error) const { return is_valid(Check(), error); }
 
 Cvode::Cvode(const CvodeOptions& options) : options_(options) {}
 

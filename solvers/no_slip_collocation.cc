@@ -10,6 +10,7 @@
 
 #include "IpIpoptApplication.hpp"
 #include "core/finite_difference.h"
+#include "core/hermite.h"
 #include "solvers/collocation_support.h"
 
 namespace geo {
@@ -462,7 +463,7 @@ void sample(const NoSlipTranscription& nlp, const std::vector<double>& x,
     const Eigen::Map<const Eigen::VectorXd> u1(x.data() + nlp.node_offset(k + 1) + n, m);
     const Eigen::VectorXd &f0 = nlp.node_velocity(k), &f1 = nlp.node_velocity(k + 1);
     if (hs) {
-      const collocation_support::Hermite b(s, h);
+      const CubicHermite b(s, h);
       q = b.p[0] * q0 + b.p[1] * f0 + b.p[2] * q1 + b.p[3] * f1;
       // The quadratic through u_k, u_m, u_{k+1} at s = 0, 1/2, 1.
       const Eigen::Map<const Eigen::VectorXd> um(x.data() + nlp.midpoint_offset(k), m);

@@ -9,12 +9,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "core/option_error.h"
 #include "solvers/geodesic_ode.h"
 #include "solvers/integrator.h"
 #include "solvers/shooting.h"
@@ -245,6 +247,19 @@ inline IntegrationResult check_rhs_failure(Integrator& integrator, const RhsFail
   EXPECT_LE(r.t_reached, std::max(c.t_fail, 0.0));
   EXPECT_TRUE(y.allFinite());
   return r;
+}
+
+/// An integrator's options (CvodeOptions, ArkodeOptions) out of range: Check() names `field`
+/// with `message`, and IsValid() says "field: message".
+template <class Options>
+void expect_option_error(const Options& bad, const std::string& field, const std::string& message) {
+  const std::optional<OptionError> e = bad.Check();
+  ASSERT_TRUE(e.has_value()) << field;
+  EXPECT_EQ(e->field, field);
+  EXPECT_EQ(e->message, message);
+  std::string text;
+  EXPECT_FALSE(bad.IsValid(&text));
+  EXPECT_EQ(text, field + ": " + message);
 }
 
 }  // namespace geo::tests

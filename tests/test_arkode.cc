@@ -586,26 +586,17 @@ TEST(ArkodeFailure, InvalidOptionsNameTheField) {
 TEST(ArkodeFailure, OptionChecksGiveTheFieldAndTheMessageApart) {
   EXPECT_FALSE(ArkodeOptions{}.Check().has_value());
   EXPECT_FALSE(fixed("knoth_wolke_3_3", 10).Check().has_value());  // no embedding needed
-  const auto expect = [](const ArkodeOptions& bad, const std::string& field,
-                         const std::string& message) {
-    const std::optional<OptionError> e = bad.Check();
-    ASSERT_TRUE(e.has_value()) << field;
-    EXPECT_EQ(e->field, field);
-    EXPECT_EQ(e->message, message);
-    std::string text;
-    EXPECT_FALSE(bad.IsValid(&text));
-    EXPECT_EQ(text, field + ": " + message);
-  };
-  expect(adaptive(1e-8, 1e-10, "knoth_wolke_3_3"), "table",
-         "knoth_wolke_3_3 has no embedded method to estimate the error: adaptive stepping needs "
-         "one; give steps");
-  expect(fixed("verner_8_5_6", -1), "steps",
-         "expected a positive integer (fixed steps) or 0 (adaptive), got -1");
-  expect(adaptive(1.5, 1e-10), "rtol", "expected a number in (0, 1), got 1.5");
-  expect(adaptive(1e-8, -1.0), "atol", "expected a positive number, got -1");
+  tests::expect_option_error(
+      adaptive(1e-8, 1e-10, "knoth_wolke_3_3"), "table",
+      "knoth_wolke_3_3 has no embedded method to estimate the error: adaptive stepping needs "
+      "one; give steps");
+  tests::expect_option_error(fixed("verner_8_5_6", -1), "steps",
+                             "expected a positive integer (fixed steps) or 0 (adaptive), got -1");
+  tests::expect_option_error(adaptive(1.5, 1e-10), "rtol", "expected a number in (0, 1), got 1.5");
+  tests::expect_option_error(adaptive(1e-8, -1.0), "atol", "expected a positive number, got -1");
   ArkodeOptions o;
   o.max_steps = 0;
-  expect(o, "max_steps", "expected a positive integer, got 0");
+  tests::expect_option_error(o, "max_steps", "expected a positive integer, got 0");
   o.table = "no_such_table";
   const std::optional<OptionError> unknown = o.Check();
   ASSERT_TRUE(unknown.has_value());

@@ -351,30 +351,21 @@ TEST(CvodeFailure, OptionChecksGiveTheFieldAndTheMessageApart) {
   std::string error = "untouched";
   EXPECT_TRUE(o.IsValid(&error));
   EXPECT_EQ(error, "untouched");
-  const auto expect = [](const CvodeOptions& bad, const std::string& field,
-                         const std::string& message) {
-    const std::optional<OptionError> e = bad.Check();
-    ASSERT_TRUE(e.has_value()) << field;
-    EXPECT_EQ(e->field, field);
-    EXPECT_EQ(e->message, message);
-    std::string text;
-    EXPECT_FALSE(bad.IsValid(&text));
-    EXPECT_EQ(text, field + ": " + message);
-  };
   o.rtol = 2.0;
-  expect(o, "rtol", "expected a number in (0, 1), got 2");
+  tests::expect_option_error(o, "rtol", "expected a number in (0, 1), got 2");
   o = CvodeOptions{};
   o.atol = std::numeric_limits<double>::infinity();
-  expect(o, "atol", "expected a positive number, got inf");
+  tests::expect_option_error(o, "atol", "expected a positive number, got inf");
   o = CvodeOptions{};
   o.max_steps = 0;
-  expect(o, "max_steps", "expected a positive integer, got 0");
+  tests::expect_option_error(o, "max_steps", "expected a positive integer, got 0");
   o = CvodeOptions{};
   o.max_step = -0.5;
-  expect(o, "max_step", "expected a non-negative number (0 for no limit), got -0.5");
+  tests::expect_option_error(o, "max_step",
+                             "expected a non-negative number (0 for no limit), got -0.5");
   // The first option out of range is the one reported.
   o.atol = 0.0;
-  expect(o, "atol", "expected a positive number, got 0");
+  tests::expect_option_error(o, "atol", "expected a positive number, got 0");
   // From a config: the field's path, and the message as it stands.
   const nlohmann::json node = nlohmann::json::parse(R"({"max_step": -0.1})");
   Params params(node, "runs[0].integrator", nullptr);
