@@ -90,6 +90,8 @@ class BatchTransport {
     (void)finished;
     return false;
   }
+  /// Every rank: true when `ok` is true on every rank (a collective: every rank must call it).
+  virtual bool all(bool ok) { return ok; }
   /// Stops every rank after an error on this one.
   virtual void abort() {}
 };

@@ -68,6 +68,11 @@ class MpiTransport final : public BatchTransport {
     *finished = status.MPI_TAG == kTagFinished;
     return true;
   }
+  bool all(bool ok) override {
+    int mine = ok ? 1 : 0, every = 0;
+    PMPI_Allreduce(&mine, &every, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    return every != 0;
+  }
   void abort() override { PMPI_Abort(MPI_COMM_WORLD, 1); }
 
  private:

@@ -282,33 +282,49 @@ std::string duration_text(double s) {
 int batch_command(const std::string& config_path, std::string out_path, int jobs, bool jobs_given,
                   bool resume, bool quiet, geo::BatchTransport& transport) {
   const bool root = transport.rank() == 0;
-  // Rank 0 alone says what is wrong; every rank stops.
-  auto fail = [&](const std::string& message) {
-    if (root) std::cerr << "error: " << one_line(message) << "\n";
-    return kExitInvalid;
+  // Every step before the run ends with the ranks agreeing on its outcome: a rank that stopped
+  // alone would leave the others waiting for it, and rank 0, whose file the others never touch,
+  // decides alone whether the output may be written. Rank 0 says what is wrong; another rank
+  // speaks only when rank 0 had no complaint (a problem file missing on that rank's machine).
+  auto agree = [&](const std::string& problem) {
+    if (transport.all(problem.empty())) return true;
+    std::string root_failed = problem.empty() ? "0" : "1";
+    transport.broadcast(root_failed);
+    if (!problem.empty() && (root || root_failed == "0")) {
+      std::cerr << "error: " << (root ? "" : "rank " + std::to_string(transport.rank()) + ": ")
+                << one_line(problem) << "\n";
+    }
+    return false;
   };
-  if (jobs <= 0 && jobs_given)
-    return fail("--jobs: expected a positive number of threads, got " + std::to_string(jobs));
-  if (jobs > geo::kMaxBatchJobs)
-    return fail("--jobs: at most " + std::to_string(geo::kMaxBatchJobs) + ", got " +
-                std::to_string(jobs));
+  std::string problem;
+  if (jobs <= 0 && jobs_given) {
+    problem = "--jobs: expected a positive number of threads, got " + std::to_string(jobs);
+  } else if (jobs > geo::kMaxBatchJobs) {
+    problem =
+        "--jobs: at most " + std::to_string(geo::kMaxBatchJobs) + ", got " + std::to_string(jobs);
+  }
   if (!jobs_given) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     jobs = std::max(1, cores / std::max(1, transport.local_size()));
   }
-  std::string text, read_error;
-  if (!read_config(config_path, &text, &read_error)) return fail(read_error);
+  // Rank 0 reads the config and every rank loads its text, so that all load the same bytes.
+  std::string path = config_path, text;
+  transport.broadcast(path);
+  if (problem.empty() && root) read_config(path, &text, &problem);
+  if (!agree(problem)) return kExitInvalid;
+  transport.broadcast(text);
   geo::Batch batch;
   try {
-    const std::string base_dir = std::filesystem::path(config_path).parent_path().string();
-    batch = geo::load_batch(geo::parse_config(text, config_path), base_dir);
+    const std::string base_dir = std::filesystem::path(path).parent_path().string();
+    batch = geo::load_batch(geo::parse_config(text, path), base_dir);
   } catch (const geo::ConfigError& e) {
-    return fail(e.path().empty() ? config_path + ": " + e.what() : e.what());
+    problem = e.path().empty() ? path + ": " + e.what() : e.what();
   }
-  if (out_path.empty()) out_path = "results/" + batch.name + ".jsonl";
+  if (out_path.empty() && problem.empty()) out_path = "results/" + batch.name + ".jsonl";
   std::error_code ec;
-  if (!resume && std::filesystem::exists(out_path, ec))
-    return fail("--out: " + out_path + " exists: give --resume to continue it, or remove it");
+  if (root && problem.empty() && !resume && std::filesystem::exists(out_path, ec))
+    problem = "--out: " + out_path + " exists: give --resume to continue it, or remove it";
+  if (!agree(problem)) return kExitInvalid;
   geo::BatchOptions options;
   options.out_path = out_path;
   options.jobs = jobs;

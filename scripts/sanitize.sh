@@ -27,16 +27,11 @@ echo "sanitize: built in $((SECONDS - start)) s"
 # Not here: geo_alloc_tests (not built: it counts allocations with a replacement of malloc, which
 # ASan must own) and, in geo_conformance_tests, the allocation property and its control, which
 # skip (GEO_NO_ALLOCATION_COUNTER, tests/CMakeLists.txt).
-# Excluded, an open bug (docs/hardening.md, "What the first sanitized run found"): under the
-# sanitizers' slowness the two-rank MPI batch hangs (rank 0 polls for a message while rank 1 is
-# in MPI_Finalize). The Release suite runs it (and passes).
-exclude='^CliBatch\.MpiRanksGiveTheSameLinesAsOneProcess$'
 # The slowest end-to-end tests, if ever too slow under the sanitizers for CI's budget
 # (docs/hardening.md): a ctest regex in GEO_SANITIZE_SLOW.
-slow="${GEO_SANITIZE_SLOW:-}"
-[ -n "$slow" ] && exclude="$exclude|$slow"
+exclude="${GEO_SANITIZE_SLOW:-}"
 start=$SECONDS
 # The consumer tests (label consumer) build another project against the library with its own
 # flags: packaging, not memory, and a second full compile.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E "$exclude" -LE consumer "$@"
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${exclude:+-E "$exclude"} -LE consumer "$@"
 echo "sanitize: tests ran in $((SECONDS - start)) s"

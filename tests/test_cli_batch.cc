@@ -32,6 +32,7 @@ using geo::cli_test::CliRun;
 using geo::cli_test::file_names;
 using geo::cli_test::read_text;
 using geo::cli_test::run_geodesic;
+using geo::cli_test::shell_quote;
 using geo::cli_test::TempDir;
 using geo::cli_test::write_text;
 
@@ -338,6 +339,23 @@ TEST(CliBatch, ReportSummarisesTheFile) {
 }
 
 #ifdef GEO_TEST_MPIRUN
+/// mpiexec on two ranks under a time limit: a hang fails the test (timeout's exit status 124)
+/// instead of stalling CI.
+std::string mpiexec() {
+  return "timeout --kill-after=10 600 " + std::string(GEO_TEST_MPIRUN) +
+         " --oversubscribe --allow-run-as-root ";
+}
+
+/// The command before the binary for rank 1 of a two-rank job (OpenMPI's MPMD form, `A : B`):
+/// rank 0 runs `rank0_args` in `rank0_dir`, rank 1 what run_geodesic appends, in `rank1_dir`.
+std::string two_programs(const std::vector<std::string>& rank0_args, const fs::path& rank0_dir,
+                         const fs::path& rank1_dir) {
+  std::string command =
+      mpiexec() + "-n 1 -wdir " + shell_quote(rank0_dir.string()) + " " + shell_quote(GEODESIC_BIN);
+  for (const std::string& a : rank0_args) command.append(" ").append(shell_quote(a));
+  return command + " : -n 1 -wdir " + shell_quote(rank1_dir.string()) + " ";
+}
+
 TEST(CliBatch, MpiRanksGiveTheSameLinesAsOneProcess) {
   Box box;
   const fs::path config = box.write("batch.json", paper_batch(24).dump());
@@ -345,18 +363,49 @@ TEST(CliBatch, MpiRanksGiveTheSameLinesAsOneProcess) {
                      "--jobs", "1"})
                 .exit_code,
             0);
-  // Bounded: two MPI jobs running at once on the development machine once left rank 0 polling
-  // for a message of rank 1 that never came (rank 1 was in MPI_Finalize); a hang must fail the
-  // test (timeout's exit status 124), not stall CI.
-  const std::string mpirun = "timeout --kill-after=10 600 " + std::string(GEO_TEST_MPIRUN) +
-                             " --oversubscribe --allow-run-as-root -n 2 ";
   const CliRun r = box.run(
       {"batch", config.string(), "--out", (box.work() / "mpi.jsonl").string(), "--jobs", "1"},
-      mpirun);
+      mpiexec() + "-n 2 ");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("on 2 process(es)"), std::string::npos) << r.err;
   EXPECT_EQ(comparable(read_lines(box.work() / "one.jsonl")),
             comparable(read_lines(box.work() / "mpi.jsonl")));
+}
+
+// A rank slower to start than rank 0 once found rank 0's new output file already there, stopped
+// with "--out: ... exists" before the run, and left rank 0 waiting for its lines for ever. Rank 1
+// is given an --out that exists here, as it would have seen: rank 0 alone decides about the file.
+TEST(CliBatch, MpiOnlyRankZeroDecidesAboutTheOutputFile) {
+  Box box;
+  const fs::path config = box.write("batch.json", paper_batch(6).dump());
+  const fs::path taken = box.write("taken.jsonl", "{}\n");
+  const fs::path out = box.work() / "mpi.jsonl";
+  const std::vector<std::string> args = {"batch", config.string(), "--jobs", "1", "--out"};
+  std::vector<std::string> rank0 = args, rank1 = args;
+  rank0.push_back(out.string());
+  rank1.push_back(taken.string());
+  const CliRun r = box.run(rank1, two_programs(rank0, box.work(), box.work()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(comparable(read_lines(out)).size(), 12u);  // 6 problems x 2 runs
+  EXPECT_EQ(read_text(taken), "{}\n");
+}
+
+// A config whose problem file rank 1 cannot read (its working folder holds none): every rank
+// stops before the run, rank 1 says why, and no output is written.
+TEST(CliBatch, MpiAConfigOnlyRankZeroCanLoadStopsEveryRank) {
+  Box box;
+  json c = paper_batch(1);
+  c["problems"] = {{"file", "pairs.jsonl"}};
+  box.write("batch.json", c.dump());
+  box.write("pairs.jsonl", "{\"start\": [0.1, 0.5, 0.8], \"goal\": [0.2, 0.6, 0.9]}\n");
+  const fs::path elsewhere = box.work() / "elsewhere";
+  fs::create_directories(elsewhere);
+  const std::vector<std::string> args = {"batch", "batch.json", "--out", "mpi.jsonl"};
+  const CliRun r = box.run(args, two_programs(args, box.work(), elsewhere));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("error: rank 1: problems.file: "), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(box.work() / "mpi.jsonl"));
+  EXPECT_FALSE(fs::exists(elsewhere / "mpi.jsonl"));
 }
 #endif
 
