@@ -94,7 +94,7 @@ std::string report_markdown(const json& doc) {
   if (doc.contains("reference") && doc["reference"].is_string())
     out += "reference: " + cell(doc["reference"].get<std::string>()) + "\n\n";
   out += "| label | status | metric | iterations | runtime (ms) |";
-  for (const std::string& c : columns) out += " " + cell(c) + " |";
+  for (const std::string& c : columns) out.append(" ").append(cell(c)).append(" |");
   out += "\n|---|---|---|--:|--:|";
   for (size_t i = 0; i < columns.size(); ++i) out += "--:|";
   out += "\n";

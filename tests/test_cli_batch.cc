@@ -339,10 +339,19 @@ TEST(CliBatch, ReportSummarisesTheFile) {
 }
 
 #ifdef GEO_TEST_MPIRUN
-/// mpiexec on two ranks under a time limit: a hang fails the test (timeout's exit status 124)
-/// instead of stalling CI.
+/// mpiexec under a time limit: a hang fails the test (timeout's exit status 124) instead of
+/// stalling CI. Under the sanitizers (ASAN_OPTIONS set, scripts/hardening_env.sh) the ranks unwind
+/// every allocation in full: OpenMPI keeps what MPI_Init allocated past MPI_Finalize, partly
+/// through plug-ins it has unloaded by exit, and only a full stack names the OpenMPI library that
+/// fuzz/lsan.supp suppresses (the fast unwinder stops at the unloaded plug-in's frame).
 std::string mpiexec() {
-  return "timeout --kill-after=10 600 " + std::string(GEO_TEST_MPIRUN) +
+  const std::string asan =
+      std::getenv("ASAN_OPTIONS") == nullptr
+          ? ""
+          : "env ASAN_OPTIONS=" +
+                shell_quote(std::string(std::getenv("ASAN_OPTIONS")) + ":fast_unwind_on_malloc=0") +
+                " ";
+  return "timeout --kill-after=10 600 " + asan + std::string(GEO_TEST_MPIRUN) +
          " --oversubscribe --allow-run-as-root ";
 }
 

@@ -325,6 +325,9 @@ TEST(ShootingStatus, UnresolvedPathNearSingularityIsInaccurateNotConverged) {
   const Eigen::VectorXd q_goal = c.ik(Eigen::Vector3d(-0.5, 0.01, 1.0), "up");
   ShootingOptions o = paper_options();
   o.max_iterations = 100;
+  // Not the time limit under test: the fine solve takes 0.25 s in Release and over 60 s (the
+  // default limit) in the sanitizer build (docs/hardening.md).
+  o.max_time_s = 900.0;
   const BvpProblem problem{&c.metric, q_start, q_goal, {}};
   Shooting coarse(o, std::make_unique<Rk4>(400));
   const BvpResult r_coarse = coarse.solve(problem);
