@@ -69,7 +69,8 @@ gtest_discover_tests(geo_cli_tests)
 # checked against the closed form): from the installed package (`cmake --install` into
 # consumer/find_package/prefix under this build, then find_package(geodesic)), and through
 # add_subdirectory (which compiles the library a second time; only the consumer is built, and
-# without optimisation: build type None, no flags, compiles in about half the time of Release).
+# without optimisation: build type None, no flags, and as a unity build, eight sources per unit:
+# about 2 min on two cores, against 4 min for None alone and 8 for Release).
 string(REPLACE ";" ":" GEO_CONSUMER_PREFIX_PATH "${CMAKE_PREFIX_PATH}")
 foreach(mode find_package add_subdirectory)
   set(build_type ${CMAKE_BUILD_TYPE})
@@ -82,5 +83,7 @@ foreach(mode find_package add_subdirectory)
                    -DPREFIX_PATH=${GEO_CONSUMER_PREFIX_PATH} -DCXX=${CMAKE_CXX_COMPILER}
                    -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DBUILD_TYPE=${build_type}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-  set_tests_properties(consumer_${mode} PROPERTIES LABELS consumer TIMEOUT 3000)
+  # The longest tests by far (a configure and a compile): started first, so that the rest of the
+  # suite runs beside them instead of after them.
+  set_tests_properties(consumer_${mode} PROPERTIES LABELS consumer TIMEOUT 3000 COST 1000)
 endforeach()

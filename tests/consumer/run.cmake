@@ -6,7 +6,8 @@
 # find_package: `cmake --install BUILD --prefix WORK/prefix`, then the consumer configured with
 # find_package(geodesic) against that prefix, built and run with GEODESIC_ROBOTS_DIR at the
 # installed robots. add_subdirectory: the consumer configured with the source tree as a
-# subdirectory, its one target built (the library is compiled again), and run. Any failing step
+# subdirectory, its one target built (the library is compiled again, as a unity build of eight
+# sources per unit: half the time, and a check that the sources build that way), and run. Any failing step
 # fails the test with that step's output. The prefixes go through the environment's
 # CMAKE_PREFIX_PATH, which find_package searches too (a list would not survive a command line).
 foreach(var MODE WORK SOURCE CXX)
@@ -87,7 +88,8 @@ if(MODE STREQUAL "find_package")
   set(step_output "${consumer_output}")
 elseif(MODE STREQUAL "add_subdirectory")
   step("configure" ${CMAKE_COMMAND} -E env "CMAKE_PREFIX_PATH=${PREFIX_PATH}"
-       ${CMAKE_COMMAND} ${configure_args} -DGEODESIC_SOURCE_DIR=${SOURCE})
+       ${CMAKE_COMMAND} ${configure_args} -DGEODESIC_SOURCE_DIR=${SOURCE} -DCMAKE_UNITY_BUILD=ON
+       -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
   step("build" ${CMAKE_COMMAND} --build ${consumer_build} --target consumer -j ${JOBS})
   step("run" ${consumer_build}/consumer)
 else()
