@@ -4,6 +4,16 @@
 if(GEO_SANITIZE)
   add_compile_options(-O0)
 endif()
+# There, the test objects and the library's both hold copies of the inline functions they call
+# without inlining (Eigen's smallest helpers above all), and the linker keeps the first copy it
+# meets for every caller: linked after the tests' objects, the library ran on their -O0 copies,
+# three times slower. Its objects are put first (whole, before the tests' objects).
+function(geo_link_library_first target)
+  if(GEO_SANITIZE)
+    target_link_options(${target} PRIVATE
+      "SHELL:LINKER:--whole-archive $<TARGET_FILE:geo_core> LINKER:--no-whole-archive")
+  endif()
+endfunction()
 
 # Every tests/test_*.cc but the three special binaries below goes into geo_tests.
 file(GLOB GEO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
@@ -15,6 +25,7 @@ list(REMOVE_ITEM GEO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_allocation.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/test_conformance.cc)
 add_executable(geo_tests ${GEO_TEST_SOURCES})
 target_link_libraries(geo_tests PRIVATE geo_core GTest::gtest GTest::gtest_main)
+geo_link_library_first(geo_tests)
 target_compile_options(geo_tests PRIVATE ${GEO_WARNINGS})
 include(GoogleTest)
 gtest_discover_tests(geo_tests)
@@ -47,6 +58,7 @@ endif()
 add_executable(geo_conformance_tests conformance.cc test_conformance.cc)
 target_link_libraries(geo_conformance_tests PRIVATE geo_allocation_counter geo_core GTest::gtest
   GTest::gtest_main)
+geo_link_library_first(geo_conformance_tests)
 target_compile_options(geo_conformance_tests PRIVATE ${GEO_WARNINGS})
 gtest_discover_tests(geo_conformance_tests)
 
