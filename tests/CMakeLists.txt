@@ -82,7 +82,7 @@ gtest_discover_tests(geo_cli_tests)
 # consumer/find_package/prefix under this build, then find_package(geodesic)), and through
 # add_subdirectory (which compiles the library a second time; only the consumer is built, and
 # without optimisation: build type None, no flags, and as a unity build, eight sources per unit:
-# about 2 min on two cores, against 4 min for None alone and 8 for Release).
+# 156 s on the two-core development VM, against 250 s for None alone).
 string(REPLACE ";" ":" GEO_CONSUMER_PREFIX_PATH "${CMAKE_PREFIX_PATH}")
 foreach(mode find_package add_subdirectory)
   set(build_type ${CMAKE_BUILD_TYPE})

@@ -345,11 +345,11 @@ TEST(CliBatch, ReportSummarisesTheFile) {
 /// through plug-ins it has unloaded by exit, and only a full stack names the OpenMPI library that
 /// fuzz/lsan.supp suppresses (the fast unwinder stops at the unloaded plug-in's frame).
 std::string mpiexec() {
+  const char* options = std::getenv("ASAN_OPTIONS");
   const std::string asan =
-      std::getenv("ASAN_OPTIONS") == nullptr
+      options == nullptr
           ? ""
-          : "env ASAN_OPTIONS=" +
-                shell_quote(std::string(std::getenv("ASAN_OPTIONS")) + ":fast_unwind_on_malloc=0") +
+          : "env ASAN_OPTIONS=" + shell_quote(std::string(options) + ":fast_unwind_on_malloc=0") +
                 " ";
   return "timeout --kill-after=10 600 " + asan + std::string(GEO_TEST_MPIRUN) +
          " --oversubscribe --allow-run-as-root ";

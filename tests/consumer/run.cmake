@@ -7,7 +7,7 @@
 # find_package(geodesic) against that prefix, built and run with GEODESIC_ROBOTS_DIR at the
 # installed robots. add_subdirectory: the consumer configured with the source tree as a
 # subdirectory, its one target built (the library is compiled again, as a unity build of eight
-# sources per unit: half the time, and a check that the sources build that way), and run. Any failing step
+# sources per unit: 60% of the time, and a check that the sources build that way), and run. Any failing step
 # fails the test with that step's output. The prefixes go through the environment's
 # CMAKE_PREFIX_PATH, which find_package searches too (a list would not survive a command line).
 foreach(var MODE WORK SOURCE CXX)
